@@ -1,0 +1,36 @@
+# animcli: everything sets itself up from a bare Python with pip.
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.installed
+
+.PHONY: demo test lint bench fuzz clean
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/pip install --quiet --upgrade pip
+	$(BIN)/pip install --quiet -e '.[test,dev]'
+	touch $(STAMP)
+
+demo: $(STAMP)
+	@mkdir -p out
+	$(BIN)/animcli check examples/arm.yaml
+	$(BIN)/animcli interpolate examples/arm.yaml -o out/arm.csv
+	@echo "demo: samples written to out/arm.csv ($$(wc -l < out/arm.csv) lines)"
+
+test: $(STAMP)
+	$(BIN)/python -m pytest
+
+lint: $(STAMP)
+	$(BIN)/ruff check animcli tests benchmarks
+	$(BIN)/ruff format --check animcli tests benchmarks
+	$(BIN)/mypy animcli
+
+bench: $(STAMP)
+	$(BIN)/python -m benchmarks
+
+fuzz: $(STAMP)
+	ANIMCLI_FUZZ=long $(BIN)/python -m pytest tests/test_fuzz.py
+
+clean:
+	rm -rf $(VENV) out .pytest_cache .mypy_cache .ruff_cache

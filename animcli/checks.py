@@ -1,0 +1,99 @@
+"""What ``animcli check`` reports: a summary of the clip and warnings found along its motion."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import rotations as rot
+from .clip import Clip
+from .curves.scalar import CUBIC_MODES
+from .errors import ClipWarning
+
+OVERSHOOT_MODES = ("catmull-rom", "natural", "akima", "hermite", "tcb", "bezier")
+SAMPLES_PER_SEGMENT = 64
+NEAR_LOCK = np.deg2rad(1.0)
+
+
+def summary(clip: Clip) -> list[str]:
+    """Lines describing the clip: name, time range, and each channel's kind, keys and modes."""
+    lines = [f"{clip.source}: clip {clip.name!r}, {len(clip.channels)} channel(s), "
+             f"{clip.start:g} s to {clip.end:g} s at {clip.fps:g} fps, angles in {clip.units}"]  # fmt: skip
+    for name, ch in clip.channels.items():
+        modes = sorted(set(ch.modes[:-1] or ch.modes[:1]))
+        kind = f"vector of {ch.dim}" if ch.kind == "vector" else ch.kind
+        lines.append(f"  {name}: {kind}, {len(ch.key_times)} key(s) from {ch.key_times[0]:g} to "
+                     f"{ch.key_times[-1]:g} s, {', '.join(modes)}")  # fmt: skip
+    return lines
+
+
+def clip_warnings(clip: Clip) -> list[ClipWarning]:
+    """The loader's warnings, then those found by sampling each channel."""
+    out = list(clip.warnings)
+    for name, ch in clip.channels.items():
+        if ch.kind == "rotation":
+            out += _rotation_warnings(clip, name)
+        else:
+            out += _overshoot(clip, name)
+    return out
+
+
+def _dense_times(key_times: np.ndarray) -> np.ndarray:
+    if len(key_times) < 2:
+        return key_times.copy()
+    u = np.linspace(0.0, 1.0, SAMPLES_PER_SEGMENT, endpoint=False)
+    t = (key_times[:-1, None] + np.diff(key_times)[:, None] * u).ravel()
+    return np.append(t, key_times[-1])
+
+
+def _overshoot(clip: Clip, name: str) -> list[ClipWarning]:
+    ch = clip.channels[name]
+    if not any(m in OVERSHOOT_MODES or m.startswith(("back-", "elastic-")) for m in ch.modes[:-1]):
+        return []
+    keys = ch.curve.values  # type: ignore[union-attr]
+    t = _dense_times(ch.key_times)
+    v = ch.curve.sample(t).reshape(len(t), -1)
+    lo, hi = keys.min(axis=0), keys.max(axis=0)
+    tol = 1e-9 * np.maximum(1.0, hi - lo)
+    out = []
+    for d in range(v.shape[1]):
+        over = (v[:, d] > hi[d] + tol[d]) | (v[:, d] < lo[d] - tol[d])
+        if np.any(over):
+            j = int(np.argmax(np.abs(v[:, d] - np.clip(v[:, d], lo[d], hi[d]))))
+            label = name if v.shape[1] == 1 or ch.kind == "scalar" else f"{name}.{d}"
+            cubic = any(m in CUBIC_MODES for m in ch.modes[:-1])
+            hint = "; pchip does not overshoot" if cubic else ""
+            out.append(ClipWarning(f"{label} overshoots its keys' range [{lo[d]:g}, {hi[d]:g}]: reaches "
+                                   f"{v[j, d]:.6g} at t={t[j]:.6g}{hint}", clip.source, where=f"channels.{name}"))
+    return out
+
+
+def _rotation_warnings(clip: Clip, name: str) -> list[ClipWarning]:
+    info = clip.rotation_info.get(name)
+    out: list[ClipWarning] = []
+    if info is None:
+        return out
+    written = info.written_quats
+    for (i0, q0), (i1, q1) in zip(written, written[1:]):
+        if i1 == i0 + 1 and float(np.dot(q0, q1)) < 0:
+            out.append(ClipWarning(f"quaternion key {i1} has the opposite sign of key {i0} (dot < 0); "
+                                   + ("it is flipped to take the short way" if info.shortest else
+                                      "with 'shortest: false' this turns the long way"),
+                                   clip.source, where=f"channels.{name}.keys[{i1}]"))  # fmt: skip
+    if info.euler_keyed:
+        ch = clip.channels[name]
+        t = _dense_times(ch.key_times)
+        q = ch.curve.sample(t)
+        _, lock = rot.euler_from_quat_gimbal(q, info.order)
+        mid = rot.euler_from_quat(q, info.order)[:, 1]
+        singular = (0.0, np.pi) if info.order[0].lower() == info.order[2].lower() else (-np.pi / 2, np.pi / 2)
+        dist = np.min(np.abs(mid[:, None] - np.array(singular)), axis=1)
+        if np.any(lock):
+            j = int(np.argmax(lock))
+            out.append(ClipWarning(f"passes through gimbal lock of {info.order} at t={t[j]:.6g} (the middle angle "
+                                   "is singular; Euler output sets the third angle to 0)", clip.source,
+                                   where=f"channels.{name}"))  # fmt: skip
+        elif np.any(dist < NEAR_LOCK):
+            j = int(np.argmin(dist))
+            out.append(ClipWarning(f"comes within {np.rad2deg(dist[j]):.3g} degrees of gimbal lock of {info.order} "
+                                   f"at t={t[j]:.6g}", clip.source, where=f"channels.{name}"))  # fmt: skip
+    return out

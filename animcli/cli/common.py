@@ -1,0 +1,118 @@
+"""What the commands share: reading the clip, one-line errors and exit codes, output targets."""
+
+from __future__ import annotations
+
+import contextlib
+import functools
+import os
+import sys
+import traceback
+from collections.abc import Callable, Iterator
+from typing import IO, Any, TypeVar
+
+import click
+
+from ..clip import Clip
+from ..errors import ClipError, ClipWarning
+from ..output.atomic import OutputError, atomic_file, same_file
+
+F = TypeVar("F", bound=Callable[..., Any])
+PROG = "animcli"
+
+
+class Failure(Exception):
+    """A failed job (exit 1) with a one-line message."""
+
+
+def error_line(message: str) -> None:
+    click.echo(f"{PROG}: error: {message}", err=True)
+
+
+def warn(message: str | ClipWarning) -> None:
+    click.echo(f"{PROG}: warning: {message}", err=True)
+
+
+def debug_option(fn: F) -> F:
+    return click.option("--debug", is_flag=True, help="Show the full traceback on errors.")(fn)
+
+
+def handles_errors(fn: F) -> F:
+    """Turn library errors into one line on stderr and exit 1; a closed pipe ends quietly."""
+
+    @functools.wraps(fn)
+    def wrapper(*args: Any, debug: bool = False, **kwargs: Any) -> Any:
+        try:
+            return fn(*args, **kwargs)
+        except (ClipError, Failure, OutputError) as exc:
+            if debug:
+                traceback.print_exc()
+            error_line(str(exc))
+            sys.exit(1)
+        except BrokenPipeError:
+            _quiet_stdout()
+            sys.exit(0)
+        except KeyboardInterrupt:
+            error_line("interrupted")
+            sys.exit(130)
+        except click.exceptions.Exit:
+            raise
+        except click.ClickException:
+            raise
+        except MemoryError:
+            error_line("out of memory (try fewer samples)")
+            sys.exit(1)
+        except Exception as exc:  # noqa: BLE001 - the last line of defence: no traceback for users
+            if debug:
+                traceback.print_exc()
+            error_line(f"internal error: {type(exc).__name__}: {exc} (run with --debug and report it)")
+            sys.exit(1)
+
+    return debug_option(wrapper)  # type: ignore[return-value]
+
+
+def _quiet_stdout() -> None:
+    # Python flushes stdout at exit; point it at /dev/null so that flush cannot fail again
+    with contextlib.suppress(OSError, ValueError):
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+
+
+def read_clip(path: str) -> Clip:
+    """Load a clip from a path or ``-`` (standard input); print its loader warnings? No — callers decide."""
+    from .. import loader
+
+    if path == "-":
+        data = click.get_binary_stream("stdin").read()
+        return loader.loads(data, source="<stdin>")
+    return loader.load(path)
+
+
+def check_output_target(output: str | None, inputs: list[str]) -> None:
+    """Refuse ``-o`` onto an input file (usage error, exit 2)."""
+    if output in (None, "-"):
+        return
+    assert output is not None
+    for path in inputs:
+        if path != "-" and (same_file(output, path) or os.path.abspath(output) == os.path.abspath(path)):
+            raise click.UsageError(f"-o {output} would overwrite the input; choose another file")
+
+
+@contextlib.contextmanager
+def text_output(output: str | None) -> Iterator[IO[str]]:
+    """Standard output, or an atomically written file."""
+    if output in (None, "-"):
+        yield click.get_text_stream("stdout")
+        return
+    assert output is not None
+    with atomic_file(output, "w") as fh:
+        yield fh
+
+
+def parse_csv_floats(text: str, option: str) -> list[float]:
+    try:
+        values = [float(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise click.BadParameter(f"expected numbers separated by commas, found {text!r}", param_hint=option) from None
+    if not values:
+        raise click.BadParameter("expected at least one number", param_hint=option)
+    return values

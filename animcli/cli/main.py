@@ -1,0 +1,235 @@
+"""The command group and its commands."""
+
+from __future__ import annotations
+
+import math
+import sys
+
+import click
+import numpy as np
+
+from .. import __version__
+from ..errors import suggestion
+from .common import (
+    Failure,
+    check_output_target,
+    handles_errors,
+    parse_csv_floats,
+    read_clip,
+    text_output,
+    warn,
+)
+
+MAX_GRID = 10_000_000
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"], "max_content_width": 100})
+@click.version_option(__version__, prog_name="animcli")
+def cli() -> None:
+    """Keyframes in, motion out.
+
+    \b
+    A clip is a YAML file of channels keyed over time (numbers, vectors, orientations).
+    animcli interpolates them and writes samples, plots or animations:
+
+    \b
+      animcli interpolate arm.yaml -o arm.csv        # samples at the clip's fps
+      animcli interpolate arm.yaml --samples 5       # five rows to the terminal
+      animcli check arm.yaml                         # validate, warn about surprises
+      animcli convert euler:ZYX quat 90 0 0          # one orientation, another form
+
+    Run 'animcli COMMAND --help' for each command's options and examples.
+    """
+
+
+def _channel_list(clip_channels: list[str], text: str | None) -> list[str]:
+    if not text:
+        return clip_channels
+    wanted = [c.strip() for c in text.split(",") if c.strip()]
+    for c in wanted:
+        if c not in clip_channels:
+            raise click.BadParameter(f"no channel {c!r}{suggestion(c, clip_channels)}; the clip has "
+                                     f"{', '.join(clip_channels)}", param_hint="--channels")  # fmt: skip
+    return [c for c in clip_channels if c in wanted]
+
+
+@cli.command()
+@click.argument("clip", metavar="CLIP")
+@click.option("-o", "--output", metavar="OUT", help="Write here (atomically) instead of standard output.")
+@click.option("--fps", type=float, help="Samples per second (default: the clip's fps).")
+@click.option("--step", type=float, metavar="DT", help="Seconds between samples.")
+@click.option("--samples", type=int, metavar="N", help="N evenly spaced samples, both ends included.")
+@click.option("--times", metavar="T1,T2,...", help="Exactly these sample times.")
+@click.option("--start", type=float, metavar="T", help="First sample time (default: the clip's start).")
+@click.option("--end", type=float, metavar="T", help="Last sample time (default: the clip's end).")
+@click.option("--channels", metavar="A,B", help="Only these channels (columns stay in file order).")
+@click.option("--rotations", "rep", default="quat", metavar="REP", show_default=True,
+              help="quat, matrix, rotvec, axis-angle, euler:ORDER or rpy (angles in the clip's units).")
+@click.option("--derivative", is_flag=True, help="Append time derivatives (angular velocity for rotations).")
+@click.option("--format", "fmt", type=click.Choice(["csv", "tsv", "json"]), default="csv", show_default=True)
+@click.option("--precision", type=click.IntRange(1, 17), metavar="DIGITS",
+              help="Significant digits (default: shortest exact round trip).")
+@click.option("--max-samples", type=click.IntRange(1), default=MAX_GRID, show_default=True, metavar="N",
+              help="Refuse --fps/--step grids longer than this (explicit --samples are trusted).")
+@handles_errors
+def interpolate(clip: str, output: str | None, fps: float | None, step: float | None, samples: int | None,
+                times: str | None, start: float | None, end: float | None, channels: str | None, rep: str,
+                derivative: bool, fmt: str, precision: int | None, max_samples: int) -> None:  # fmt: skip
+    """Sample a clip's channels to CSV, TSV or JSON.
+
+    \b
+    Examples:
+      animcli interpolate arm.yaml                       # CSV on stdout at the clip's fps
+      animcli interpolate arm.yaml -o arm.csv --fps 60
+      animcli interpolate arm.yaml --times 0,0.5,1 --channels theta1,head
+      animcli interpolate arm.yaml --rotations euler:ZYX --derivative --format json
+      cat arm.yaml | animcli interpolate - | python -c "import pandas, sys; print(pandas.read_csv(sys.stdin))"
+
+    Columns: t, then per channel in file order: NAME (scalar), NAME.0 NAME.1 ... (vector),
+    NAME.w NAME.x NAME.y NAME.z (rotation as quat; see --rotations for the others).
+    """
+    from ..output.table import Representation, TableSpec, write_delimited, write_json
+    from ..timegrid import TimeGrid
+
+    chosen = [name for name, flag in (("--fps", fps), ("--step", step), ("--samples", samples), ("--times", times))
+              if flag is not None]  # fmt: skip
+    if len(chosen) > 1:
+        raise click.UsageError(f"{' and '.join(chosen)} both choose the sample times; give one")
+    if times is not None and (start is not None or end is not None):
+        raise click.UsageError("--times gives the sample times; it does not go with --start or --end")
+    if fps is not None and not (fps > 0 and math.isfinite(fps)):
+        raise click.BadParameter("must be a positive number", param_hint="--fps")
+    if step is not None and not (step > 0 and math.isfinite(step)):
+        raise click.BadParameter("must be a positive number", param_hint="--step")
+    if samples is not None and samples < 1:
+        raise click.BadParameter("must be at least 1", param_hint="--samples")
+    try:
+        representation = Representation.parse(rep)
+    except ValueError as exc:
+        raise click.BadParameter(str(exc), param_hint="--rotations") from None
+    explicit = None
+    if times is not None:
+        explicit = np.array(parse_csv_floats(times, "--times"))
+        if not np.all(np.isfinite(explicit)):
+            raise click.BadParameter("times must be finite", param_hint="--times")
+    check_output_target(output, [clip])
+    loaded = read_clip(clip)
+    names = _channel_list(list(loaded.channels), channels)
+    t0 = loaded.start if start is None else start
+    t1 = loaded.end if end is None else end
+    if not (math.isfinite(t0) and math.isfinite(t1)):
+        raise click.UsageError("--start and --end must be finite")
+    if t1 < t0:
+        raise click.UsageError(f"--end ({t1:g}) is before --start ({t0:g})")
+    if explicit is not None:
+        grid = TimeGrid(t0, t1, explicit=explicit)
+    elif samples is not None:
+        grid = TimeGrid(t0, t1, samples=samples)
+    else:
+        grid = TimeGrid(t0, t1, step=step if step is not None else 1.0 / (fps or loaded.fps))
+        if len(grid) > max_samples:
+            raise Failure(f"{len(grid):,} samples from {t0:g} s to {t1:g} s; that is more than --max-samples "
+                          f"{max_samples:,} (raise it, or give --samples N)")  # fmt: skip
+    spec = TableSpec(loaded, names, representation, derivative)
+    header = spec.header()
+    chunk = 8192
+    blocks = spec.chunks(grid.chunk(a, min(a + chunk, len(grid))) for a in range(0, len(grid), chunk))
+    with text_output(output) as fh:
+        if fmt == "json":
+            write_json(fh, header, blocks, precision)
+        else:
+            write_delimited(fh, header, blocks, "," if fmt == "csv" else "\t", precision)
+
+
+@cli.command()
+@click.argument("clip", metavar="CLIP")
+@handles_errors
+def check(clip: str) -> None:
+    """Validate a clip; print a summary and warnings. Exit 0 if it is usable, 1 if not.
+
+    \b
+    Examples:
+      animcli check arm.yaml
+      cat arm.yaml | animcli check -
+
+    Warnings: cubic channels that overshoot their keys (pchip does not), keys that were
+    renormalised or projected, Euler-keyed orientations passing through gimbal lock, keys
+    more than 180 degrees apart with 'shortest: false', sign flips between quaternion keys.
+    """
+    from ..checks import clip_warnings, summary
+
+    loaded = read_clip(clip)
+    for line in summary(loaded):
+        click.echo(line)
+    for w in clip_warnings(loaded):
+        warn(w)
+
+
+@cli.command(context_settings={"ignore_unknown_options": True})
+@click.argument("source", metavar="FROM")
+@click.argument("target", metavar="TO")
+@click.argument("values", nargs=-1, type=float)
+@click.option("--radians", is_flag=True, help="Angles in radians (default degrees).")
+@click.option("--precision", type=click.IntRange(1, 17), metavar="DIGITS", help="Significant digits.")
+@handles_errors
+def convert(source: str, target: str, values: tuple[float, ...], radians: bool, precision: int | None) -> None:
+    """Convert orientations between representations.
+
+    FROM and TO are quat (w x y z), matrix (9 numbers, row-major), rotvec, axis-angle
+    (ax ay az angle), euler:ORDER (any of the 24 orders, e.g. euler:ZYX or euler:xyz) or rpy
+    (roll pitch yaw). Angles are degrees unless --radians. With no VALUES, each line of
+    standard input is one orientation (numbers separated by spaces or commas).
+
+    \b
+    Examples:
+      animcli convert euler:ZYX quat 90 0 0
+      animcli convert matrix rotvec 1 0 0 0 0 -1 0 1 0
+      printf '0 0 90\\n0 90 0\\n' | animcli convert rpy axis-angle
+    """
+    from ..convert import convert_rows, parse_form
+    from ..output.table import number_formatter
+
+    try:
+        src, dst = parse_form(source), parse_form(target)
+    except ValueError as exc:
+        raise click.UsageError(str(exc)) from None
+    rows: list[list[float]]
+    if values:
+        rows = [list(values)]
+    else:
+        rows = []
+        for n, line in enumerate(click.get_text_stream("stdin"), 1):
+            line = line.replace(",", " ").strip()
+            if not line or line.startswith("#"):
+                continue
+            try:
+                rows.append([float(x) for x in line.split()])
+            except ValueError:
+                raise Failure(f"<stdin>:{n}: expected numbers, found {line!r}") from None
+    out, notes = convert_rows(src, dst, rows, degrees=not radians)
+    for note in notes:
+        warn(note)
+    fmt = number_formatter(precision)
+    stdout = click.get_text_stream("stdout")
+    for row in out:
+        stdout.write(" ".join(fmt(float(x) + 0.0) for x in row) + "\n")
+
+
+def main(argv: list[str] | None = None) -> None:
+    """Entry point: usage errors become one line on stderr with exit status 2."""
+    try:
+        cli.main(args=argv, prog_name="animcli", standalone_mode=False)
+    except click.exceptions.UsageError as exc:
+        hint = f" (see 'animcli {exc.ctx.info_name} --help')" if exc.ctx is not None and exc.ctx.parent else ""
+        if exc.ctx is not None and exc.ctx.parent is None:
+            hint = " (see 'animcli --help')"
+        click.echo(f"animcli: error: {exc.format_message()}{hint}", err=True)
+        sys.exit(2)
+    except click.exceptions.Abort:
+        click.echo("animcli: error: interrupted", err=True)
+        sys.exit(130)
+    except click.exceptions.Exit as exc:
+        sys.exit(exc.exit_code)
+    except click.ClickException as exc:
+        click.echo(f"animcli: error: {exc.format_message()}", err=True)
+        sys.exit(exc.exit_code)

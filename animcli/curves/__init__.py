@@ -1,0 +1,1 @@
+"""Interpolation curves: scalar/vector channels and rotation channels, pure numpy."""

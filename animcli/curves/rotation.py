@@ -1,0 +1,165 @@
+"""Rotation channels: unit-quaternion keys interpolated by the modes of SPEC §1.
+
+The channel finds each sample's segment and fraction, applies the segment's easing (``ease``
+re-times a segment: the mode is evaluated at ``e(u)``), and hands the work to the mode's
+segment math in ``rotation_modes``. Extrapolation folds time (``cycle``, ``pingpong``) or
+composes whole turns (``cycle-offset``: ``R(t) = (R_n R_0⁻¹)^k · R(t - kT)``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .. import rotations as rot
+from .easing import css_cubic_bezier, ease, is_easing
+from .rotation_modes import MODES, ROTATION_MODES, Mode
+from .timeline import ROTATION_EXTRAPOLATION, fold, locate
+
+Array = NDArray[np.float64]
+
+
+class RotationChannel:
+    """Orientation keys at ``times (K,)`` as quaternions ``(K, 4)`` w,x,y,z (normalised here).
+
+    ``interp`` is one of ``ROTATION_MODES`` for every key, or a list with one per key (a key's
+    mode governs the segment that leaves it). ``ease`` is an easing name (or ``None``) for every
+    segment or a list per key; ``options`` may give per-key ``bezier: [x1, y1, x2, y2]`` for a
+    ``cubic-bezier`` ease. ``order`` is the Euler order used by the ``euler`` mode and
+    ``euler_keys (K, 3)`` (radians, NaN rows where a key was not written as Euler angles in
+    that order) keeps written angles. ``shortest`` makes neighbouring keys sign-continuous.
+
+    >>> rc = RotationChannel([0, 1], [[1, 0, 0, 0], [0, 0, 0, 1]])
+    >>> rc.sample(0.5).round(6)
+    array([0.707107, 0.      , 0.      , 0.707107])
+    """
+
+    def __init__(
+        self,
+        times: ArrayLike,
+        quats_wxyz: ArrayLike,
+        interp: str | Sequence[str] = "slerp",
+        extrapolate: str = "constant",
+        shortest: bool = True,
+        ease: str | None | Sequence[str | None] = None,
+        order: str = "ZYX",
+        euler_keys: ArrayLike | None = None,
+        options: Sequence[Mapping[str, Any]] | None = None,
+    ) -> None:
+        t = np.asarray(times, dtype=np.float64)
+        q = np.asarray(quats_wxyz, dtype=np.float64)
+        if t.ndim != 1 or len(t) == 0 or q.shape != (len(t), 4):
+            raise ValueError(f"expected times (K,) and quaternions (K, 4), got {t.shape} and {q.shape}")
+        if not (np.all(np.isfinite(t)) and np.all(np.isfinite(q))):
+            raise ValueError("times and quaternions must be finite")
+        if np.any(np.diff(t) <= 0):
+            raise ValueError("key times must strictly increase")
+        if extrapolate not in ROTATION_EXTRAPOLATION:
+            raise ValueError(f"unknown rotation extrapolation {extrapolate!r}")
+        rot.check_euler_order(order)
+        q = rot.quat_normalize(q)
+        if shortest:
+            q = rot.quat_sign_continuous(q)
+        k = len(t)
+        self.times, self.quats = t, q
+        self.extrapolate, self.order = extrapolate, order
+        self.modes = [interp] * k if isinstance(interp, str) else list(interp)
+        eases = [ease] * k if ease is None or isinstance(ease, str) else list(ease)
+        if len(self.modes) != k or len(eases) != k:
+            raise ValueError("per-key interp and ease lists must have one entry per key")
+        for m in self.modes:
+            if m not in MODES:
+                raise ValueError(f"unknown rotation interpolation mode {m!r}")
+        for e in eases:
+            if e is not None and not is_easing(e):
+                raise ValueError(f"unknown easing {e!r}")
+        self.eases = eases
+        opts = list(options) if options else [{} for _ in range(k)]
+        ek = None if euler_keys is None else np.asarray(euler_keys, dtype=np.float64)
+        self._impl: dict[str, Mode] = {}
+        self._codes = np.zeros(max(k - 1, 0), dtype=np.intp)
+        if k > 1:
+            names = sorted(set(self.modes[:-1]))
+            for name in names:
+                self._impl[name] = MODES[name](t, q, order, ek)
+            self._names = names
+            self._codes = np.array([names.index(m) for m in self.modes[:-1]], dtype=np.intp)
+        self._ease_names = sorted({e for e in eases[:-1] if e is not None})
+        self._ease_codes = np.array([-1 if e is None else self._ease_names.index(e) for e in eases[:-1]], dtype=np.intp)
+        self._css = np.array([tuple(opts[j].get("bezier", (0.25, 0.1, 0.25, 1.0))) for j in range(max(k - 1, 0))],
+                             dtype=np.float64).reshape(-1, 4)  # fmt: skip
+
+    # -- evaluation -------------------------------------------------------------------------
+
+    def sample(self, t: ArrayLike) -> Array:
+        """Unit quaternions ``t.shape + (4,)`` (w, x, y, z) at times ``t``."""
+        return self._sample(t, False)
+
+    def angular_velocity(self, t: ArrayLike) -> Array:
+        """World-frame angular velocity ``t.shape + (3,)`` in radians per second, analytic."""
+        return self._sample(t, True)
+
+    def _sample(self, t: ArrayLike, rate: bool) -> Array:
+        t = np.asarray(t, dtype=np.float64)
+        flat = t.reshape(-1)
+        width = 3 if rate else 4
+        if len(self.times) == 1:
+            out = np.zeros((len(flat), 3)) if rate else np.repeat(self.quats, len(flat), axis=0)
+            return out.reshape(t.shape + (width,))
+        t0, tn = float(self.times[0]), float(self.times[-1])
+        t_in, k, direction = fold(flat, t0, tn, self.extrapolate)
+        out = self._inside(t_in, rate)
+        if rate:
+            out *= direction[:, None]
+        if self.extrapolate == "cycle-offset" and np.any(k != 0):
+            turn = rot.quat_multiply(self.quats[-1], rot.quat_conjugate(self.quats[0]))
+            power = rot.quat_from_rotvec(k[:, None] * 2.0 * rot.quat_log(turn))
+            out = rot.quat_rotate(power, out) if rate else rot.quat_multiply(power, out)
+        return out.reshape(t.shape + (width,))
+
+    def _inside(self, t: Array, rate: bool) -> Array:
+        times = self.times
+        i = locate(times, t)
+        length = times[i + 1] - times[i]
+        u = np.clip((t - times[i]) / length, 0.0, 1.0)
+        du_dt = 1.0 / length
+        if self._ease_names:
+            u, du = self._ease(i, u)
+            du_dt = du_dt * du
+        out = np.empty((len(t), 3 if rate else 4))
+        if len(self._impl) == 1:
+            impl = next(iter(self._impl.values()))
+            out[:] = impl.rate(i, u) if rate else impl.value(i, u)
+        else:
+            codes = self._codes[i]
+            for code, name in enumerate(self._names):
+                sel = np.nonzero(codes == code)[0]
+                if len(sel):
+                    impl = self._impl[name]
+                    out[sel] = impl.rate(i[sel], u[sel]) if rate else impl.value(i[sel], u[sel])
+        if rate:
+            out *= np.asarray(du_dt)[:, None] if np.ndim(du_dt) else du_dt
+        else:
+            out[t >= times[-1]] = self.quats[-1]
+        return out
+
+    def _ease(self, i: NDArray[np.intp], u: Array) -> tuple[Array, Array]:
+        codes = self._ease_codes[i]
+        e = u.copy()
+        de = np.ones_like(u)
+        for code, name in enumerate(self._ease_names):
+            sel = codes == code
+            if not np.any(sel):
+                continue
+            if name == "cubic-bezier":
+                c = self._css[i[sel]]
+                e[sel], de[sel] = css_cubic_bezier(c[:, 0], c[:, 1], c[:, 2], c[:, 3], u[sel])
+            else:
+                e[sel], de[sel] = ease(name, u[sel])
+        return e, de
+
+
+__all__ = ["RotationChannel", "ROTATION_MODES"]

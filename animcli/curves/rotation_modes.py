@@ -1,0 +1,286 @@
+"""The math of one rotation segment, for each rotation mode of SPEC §1.
+
+Every mode is built once from all keys (times ``(K,)``, unit quaternions ``(K, 4)`` w,x,y,z,
+already made sign-continuous when ``shortest``), then evaluated for arrays of segment indices
+``i (M,)`` and segment fractions ``u (M,)`` in ``[0, 1]``:
+
+* ``value(i, u)`` — quaternions ``(M, 4)``;
+* ``rate(i, u)`` — world-frame angular velocity per unit ``u`` ``(M, 3)`` (radians), i.e.
+  ``dR/du · Rᵀ``; the channel turns it into per-second by ``du/dt``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .. import rotations as rot
+from .rotation_spline import rotvec_dot_to_rate, spline_coefficients
+
+Array = NDArray[np.float64]
+Index = NDArray[np.intp]
+TWO_PI = 2 * np.pi
+
+
+def _col(u: Array) -> Array:
+    return u[:, None]
+
+
+class Mode:
+    """Base: holds the keys; subclasses write one segment's math."""
+
+    def __init__(self, times: Array, quats: Array, order: str = "ZYX", euler_keys: Array | None = None) -> None:
+        self.times = times
+        self.q = quats
+        self.order = order
+        self.euler_keys = euler_keys
+
+    def value(self, i: Index, u: Array) -> Array:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def rate(self, i: Index, u: Array) -> Array:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+
+class Step(Mode):
+    def value(self, i: Index, u: Array) -> Array:
+        return self.q[i].copy()
+
+    def rate(self, i: Index, u: Array) -> Array:
+        return np.zeros((len(i), 3))
+
+
+class Arcs:
+    """Great arcs from ``q0[j]`` to ``q1[j]`` (``(S, 4)`` each), following the given signs.
+
+    ``value = cos(uθ) q0 + sin(uθ) r`` with θ and the unit tangent ``r`` computed once; the
+    world angular velocity per unit ``u`` is constant, the relative rotation vector.
+    """
+
+    def __init__(self, q0: Array, q1: Array) -> None:
+        self.q0 = q0
+        self.theta, self.perp = rot._arc(q0, q1)
+        self.omega = 2.0 * rot.quat_log(rot.quat_multiply(q1, rot.quat_conjugate(q0)))
+
+    def value(self, i: Index, u: Array) -> Array:
+        a = u * self.theta[i]
+        return _col(np.cos(a)) * self.q0[i] + _col(np.sin(a)) * self.perp[i]
+
+
+class Slerp(Mode):
+    """Great-arc interpolation between neighbouring keys."""
+
+    def __init__(self, times: Array, quats: Array, order: str = "ZYX", euler_keys: Array | None = None) -> None:
+        super().__init__(times, quats, order, euler_keys)
+        self.arcs = Arcs(quats[:-1], quats[1:])
+        self.omega = self.arcs.omega
+
+    def value(self, i: Index, u: Array) -> Array:
+        return self.arcs.value(i, u)
+
+    def rate(self, i: Index, u: Array) -> Array:
+        return self.omega[i].copy()
+
+
+class AxisAngle(Slerp):
+    """``Rot(k, uθ) · R_i`` with ``Rot(k, θ) = R_{i+1} R_i⁻¹``: the same orientations as slerp."""
+
+    def value(self, i: Index, u: Array) -> Array:
+        return rot.quat_multiply(rot.quat_from_rotvec(_col(u) * self.omega[i]), self.q[i])
+
+
+class Nlerp(Mode):
+    """``normalise((1 - u) q_i + u q_{i+1})``; exactly opposite keys fall back to slerp midway."""
+
+    def __init__(self, times: Array, quats: Array, order: str = "ZYX", euler_keys: Array | None = None) -> None:
+        super().__init__(times, quats, order, euler_keys)
+        self._arcs = Arcs(quats[:-1], quats[1:])
+
+    def _raw(self, i: Index, u: Array) -> tuple[Array, Array]:
+        n = (1 - _col(u)) * self.q[i] + _col(u) * self.q[i + 1]
+        return n, np.linalg.norm(n, axis=-1)
+
+    def value(self, i: Index, u: Array) -> Array:
+        n, norm = self._raw(i, u)
+        bad = norm < 1e-12
+        out = n / np.where(bad, 1.0, norm)[:, None]
+        if np.any(bad):
+            out[bad] = self._arcs.value(i[bad], u[bad])
+        return out
+
+    def rate(self, i: Index, u: Array) -> Array:
+        n, norm = self._raw(i, u)
+        norm = np.where(norm < 1e-12, np.inf, norm)
+        q = n / norm[:, None]
+        n_dot = self.q[i + 1] - self.q[i]
+        q_dot = (n_dot - q * np.sum(q * n_dot, axis=-1, keepdims=True)) / norm[:, None]
+        return rot.angular_velocity_from_derivative(q, q_dot)
+
+
+def unwrap_rotvecs(v: Array) -> Array:
+    """Grassia's rule: each vector becomes the one of ``v + 2πk v̂`` nearest the previous one."""
+    out = v.copy()
+    for j in range(1, len(v)):
+        prev = out[j - 1]
+        theta = float(np.linalg.norm(v[j]))
+        axis = v[j] / theta if theta > 0 else _unit_or_zero(prev)
+        k = np.round((float(axis @ prev) - theta) / TWO_PI)
+        out[j] = axis * (theta + TWO_PI * k)
+    return out
+
+
+def _unit_or_zero(x: Array) -> Array:
+    n = float(np.linalg.norm(x))
+    return x / n if n > 0 else np.zeros(3)
+
+
+class Expmap(Mode):
+    """Lerp of the keys' (unwrapped) rotation vectors, then the exponential map."""
+
+    def __init__(self, times: Array, quats: Array, order: str = "ZYX", euler_keys: Array | None = None) -> None:
+        super().__init__(times, quats, order, euler_keys)
+        self.v = unwrap_rotvecs(rot.rotvec_from_quat(quats))
+        self.dv = np.diff(self.v, axis=0)
+
+    def value(self, i: Index, u: Array) -> Array:
+        return rot.quat_from_rotvec(self.v[i] + _col(u) * self.dv[i])
+
+    def rate(self, i: Index, u: Array) -> Array:
+        return rot.left_jacobian_apply(self.v[i] + _col(u) * self.dv[i], self.dv[i])
+
+
+def unwrap_angles(angles: Array, written: NDArray[np.bool_]) -> Array:
+    """Shift each non-``written`` key's angles by multiples of 2π to lie within π of the previous key."""
+    out = angles.copy()
+    for j in range(1, len(out)):
+        if not written[j]:
+            out[j] = out[j] - TWO_PI * np.round((out[j] - out[j - 1]) / TWO_PI)
+    return out
+
+
+class Euler(Mode):
+    """Lerp of Euler angles in the channel's order. Keys written as Euler angles in that order
+    keep their written angles; the others take principal angles, unwrapped to the previous key."""
+
+    def __init__(self, times: Array, quats: Array, order: str = "ZYX", euler_keys: Array | None = None) -> None:
+        super().__init__(times, quats, order, euler_keys)
+        principal = rot.euler_from_quat(quats, order)
+        if euler_keys is None:
+            written = np.zeros(len(quats), dtype=bool)
+        else:
+            written = np.all(np.isfinite(euler_keys), axis=1)
+            principal = np.where(written[:, None], euler_keys, principal)
+        self.e = unwrap_angles(principal, written)
+        self.de = np.diff(self.e, axis=0)
+
+    def value(self, i: Index, u: Array) -> Array:
+        return rot.quat_from_euler(self.e[i] + _col(u) * self.de[i], self.order)
+
+    def rate(self, i: Index, u: Array) -> Array:
+        angles = self.e[i] + _col(u) * self.de[i]
+        rates = self.de[i]
+        axes = self.order.lower()
+        factors = [rot._elementary(axes[j], angles[:, j]) for j in range(3)]
+        seq = [0, 1, 2] if self.order.isupper() else [2, 1, 0]
+        # q = A ⊗ B ⊗ C: ω = ω_A + R_A ω_B + R_A R_B ω_C, each ω_X = rate × its axis
+        omega = np.zeros((len(i), 3))
+        prefix = np.tile([1.0, 0.0, 0.0, 0.0], (len(i), 1))
+        for j in seq:
+            axis = np.zeros((len(i), 3))
+            axis[:, "xyz".index(axes[j])] = rates[:, j]
+            omega += rot.quat_rotate(prefix, axis)
+            prefix = rot.quat_multiply(prefix, factors[j])
+        return omega
+
+
+class Squad(Mode):
+    """Shoemake's squad with numpy-quaternion's time-weighted control points::
+
+        a_i = q_i exp((-L_i + L_{i-1} Δ_i/Δ_{i-1}) / 4)
+        b_i = q_{i+1} exp(-(L_{i+1} Δ_i/Δ_{i+1} - L_i) / 4),   L_i = log(q_i⁻¹ q_{i+1})
+        squad(u) = slerp(slerp(q_i, q_{i+1}, u), slerp(a_i, b_i, u), 2u(1 - u))
+
+    with ``a_0 = q_0`` and ``b_{n-1} = q_n``. As in numpy-quaternion, the inner arc (a to b) and
+    the final blend take the shorter way; the outer arc follows the keys' signs (the shorter way
+    too unless the channel says ``shortest: false``).
+    """
+
+    def __init__(self, times: Array, quats: Array, order: str = "ZYX", euler_keys: Array | None = None) -> None:
+        super().__init__(times, quats, order, euler_keys)
+        q = quats
+        k = len(q)
+        dt = np.diff(times)
+        logs = rot.quat_log(rot.quat_multiply(rot.quat_conjugate(q[:-1]), q[1:]))  # (K-1, 3)
+        a = q[:-1].copy()
+        b = q[1:].copy()
+        if k > 2:
+            ratio_a = (dt[1:] / dt[:-1])[:, None]
+            a[1:] = rot.quat_multiply(q[1:-1], rot.quat_exp(0.25 * (-logs[1:] + logs[:-1] * ratio_a)))
+            ratio_b = (dt[:-1] / dt[1:])[:, None]
+            b[:-1] = rot.quat_multiply(q[1:-1], rot.quat_exp(-0.25 * (logs[1:] * ratio_b - logs[:-1])))
+        self.a, self.b = a, b
+        self.outer = Arcs(q[:-1], q[1:])
+        b = np.where(np.sum(a * b, axis=-1, keepdims=True) < 0, -b, b)
+        self.inner = Arcs(a, b)
+
+    def value(self, i: Index, u: Array) -> Array:
+        p = self.outer.value(i, u)
+        s = self.inner.value(i, u)
+        return rot.slerp(p, s, 2 * u * (1 - u), shortest=True)
+
+    def rate(self, i: Index, u: Array) -> Array:
+        # Q = D ⊗ P with D = exp(h e / 2), e = log-vector of E = S P⁻¹, h = 2u(1-u)
+        p = self.outer.value(i, u)
+        s = self.inner.value(i, u)
+        s = np.where(np.sum(p * s, axis=-1, keepdims=True) < 0, -s, s)
+        w_p = self.outer.omega[i]
+        w_s = self.inner.omega[i]
+        h = 2 * u * (1 - u)
+        h_dot = 2 - 4 * u
+        rel = rot.quat_multiply(s, rot.quat_conjugate(p))
+        e = 2.0 * rot.quat_log(rel)
+        w_e = w_s - rot.quat_rotate(rel, w_p)
+        e_dot = rot.left_jacobian_inverse_apply(e, w_e)
+        d = rot.quat_from_rotvec(_col(h) * e)
+        w_d = rot.left_jacobian_apply(_col(h) * e, _col(h_dot) * e + _col(h) * e_dot)
+        return w_d + rot.quat_rotate(d, w_p)
+
+
+class Spline(Mode):
+    """C2 rotation spline (SciPy's ``RotationSpline``): ``R_i · exp(r_i(s))``, ``r_i`` cubic."""
+
+    def __init__(self, times: Array, quats: Array, order: str = "ZYX", euler_keys: Array | None = None) -> None:
+        super().__init__(times, quats, order, euler_keys)
+        self.dt = np.diff(times)
+        rel = rot.quat_multiply(rot.quat_conjugate(quats[:-1]), quats[1:])
+        self.coef = spline_coefficients(self.dt, 2.0 * rot.quat_log(rel))
+
+    def _r(self, i: Index, u: Array) -> tuple[Array, Array]:
+        s = _col(u * self.dt[i])
+        c = self.coef[i]
+        r = s * (c[:, 1] + s * (c[:, 2] + s * c[:, 3]))
+        r_dot = c[:, 1] + s * (2 * c[:, 2] + s * 3 * c[:, 3])
+        return r, r_dot
+
+    def value(self, i: Index, u: Array) -> Array:
+        r, _ = self._r(i, u)
+        return rot.quat_multiply(self.q[i], rot.quat_from_rotvec(r))
+
+    def rate(self, i: Index, u: Array) -> Array:
+        r, r_dot = self._r(i, u)
+        body = np.einsum("ijk,ik->ij", rotvec_dot_to_rate(r), r_dot) * self.dt[i][:, None]
+        return rot.quat_rotate(rot.quat_multiply(self.q[i], rot.quat_from_rotvec(r)), body)
+
+
+MODES: dict[str, type[Mode]] = {
+    "step": Step,
+    "slerp": Slerp,
+    "nlerp": Nlerp,
+    "lerp": Nlerp,
+    "axis-angle": AxisAngle,
+    "expmap": Expmap,
+    "euler": Euler,
+    "squad": Squad,
+    "spline": Spline,
+}
+ROTATION_MODES = tuple(MODES)

@@ -1,0 +1,137 @@
+"""The C2 rotation spline of SciPy's ``RotationSpline``, written in numpy.
+
+Between keys ``R_i`` and ``R_{i+1}`` the orientation is ``R_i · exp(r(s))`` with ``r`` a cubic in
+local time ``s`` (body-frame rotation vector), ``r(0) = 0`` and ``r(Δ_i) = log(R_i⁻¹ R_{i+1})``.
+The angular rates at the inner keys are chosen so that angular rate and acceleration are
+continuous; the conditions are non-linear in the rates, so they are solved by fixed-point
+iteration, each step a block-tridiagonal (3×3 blocks) linear solve, as in the reference
+paper (Smooth Attitude Interpolation, N. Mayorov). The end rates are the end chords' rates.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+Array = NDArray[np.float64]
+
+MAX_ITER = 10
+TOL = 1e-9
+
+
+def _skew(x: Array) -> Array:
+    s = np.zeros(x.shape[:-1] + (3, 3))
+    s[..., 0, 1], s[..., 0, 2] = -x[..., 2], x[..., 1]
+    s[..., 1, 0], s[..., 1, 2] = x[..., 2], -x[..., 0]
+    s[..., 2, 0], s[..., 2, 1] = -x[..., 1], x[..., 0]
+    return s
+
+
+def _rate_to_rotvec_dot(r: Array) -> Array:
+    """``J_r(r)⁻¹ (n, 3, 3)``: body angular rate to rotation-vector derivative."""
+    n = np.linalg.norm(r, axis=1)
+    small = n <= 1e-4
+    nn = np.where(small, 1.0, n)
+    k = np.where(small, 1 / 12 + n**2 / 720, (1 - 0.5 * nn / np.tan(0.5 * nn)) / nn**2)
+    s = _skew(r)
+    return np.eye(3) + 0.5 * s + k[:, None, None] * (s @ s)
+
+
+def rotvec_dot_to_rate(r: Array) -> Array:
+    """``J_r(r) (n, 3, 3)``: rotation-vector derivative to body angular rate."""
+    n = np.linalg.norm(r, axis=1)
+    small = n <= 1e-4
+    nn = np.where(small, 1.0, n)
+    k1 = np.where(small, 0.5 - n**2 / 24, (1 - np.cos(nn)) / nn**2)
+    k2 = np.where(small, 1 / 6 - n**2 / 120, (nn - np.sin(nn)) / nn**3)
+    s = _skew(r)
+    return np.eye(3) - k1[:, None, None] * s + k2[:, None, None] * (s @ s)
+
+
+def _nonlinear_term(r: Array, r_dot: Array) -> Array:
+    """The part of the angular acceleration quadratic in ``ṙ``."""
+    n = np.linalg.norm(r, axis=1)
+    dp = np.sum(r * r_dot, axis=1)[:, None]
+    cp = np.cross(r, r_dot)
+    ccp = np.cross(r, cp)
+    dccp = np.cross(r_dot, cp)
+    small = n <= 1e-4
+    nn = np.where(small, 1.0, n)
+    k1 = np.where(small, 1 / 12 - n**2 / 180, (-nn * np.sin(nn) - 2 * (np.cos(nn) - 1)) / nn**4)
+    k2 = np.where(small, -1 / 60 + n**2 / 12604, (-2 * nn + 3 * np.sin(nn) - nn * np.cos(nn)) / nn**5)
+    k3 = np.where(small, 1 / 6 - n**2 / 120, (nn - np.sin(nn)) / nn**3)
+    return dp * (k1[:, None] * cp + k2[:, None] * ccp) + k3[:, None] * dccp
+
+
+class BlockTridiagonal:
+    """LU factors of a block-tridiagonal matrix with 3×3 blocks, reused for many right sides.
+
+    ``sub (n-1, 3, 3)`` below the diagonal, ``diag (n, 3, 3)``, ``sup (n-1, 3, 3)`` above.
+    """
+
+    def __init__(self, sub: Array, diag: Array, sup: Array) -> None:
+        n = len(diag)
+        self.n = n
+        self.sub = sub
+        self.sup = sup
+        self.inv_pivot = np.empty((n, 3, 3))
+        self.inv_pivot[0] = np.linalg.inv(diag[0])
+        for i in range(1, n):
+            pivot = diag[i] - sub[i - 1] @ self.inv_pivot[i - 1] @ sup[i - 1]
+            self.inv_pivot[i] = np.linalg.inv(pivot)
+
+    def solve(self, b: Array) -> Array:
+        """Solve for ``b (n, 3)``."""
+        n = self.n
+        y = np.empty_like(b)
+        y[0] = b[0]
+        for i in range(1, n):
+            y[i] = b[i] - self.sub[i - 1] @ (self.inv_pivot[i - 1] @ y[i - 1])
+        x = np.empty_like(b)
+        x[-1] = self.inv_pivot[-1] @ y[-1]
+        for i in range(n - 2, -1, -1):
+            x[i] = self.inv_pivot[i] @ (y[i] - self.sup[i] @ x[i + 1])
+        return x
+
+
+def spline_coefficients(dt: Array, rotvecs: Array) -> Array:
+    """Cubic coefficients ``(S, 4, 3)`` (``c0 + c1 s + c2 s² + c3 s³``) of each segment's ``r(s)``.
+
+    ``dt (S,)`` are the segment lengths, ``rotvecs (S, 3)`` the body-frame rotation vectors
+    ``log(R_i⁻¹ R_{i+1})``.
+    """
+    rates = rotvecs / dt[:, None]
+    if len(dt) == 1:
+        rotvecs_dot = rates.copy()
+    else:
+        rates, rotvecs_dot = _solve_rates(dt, rates, rotvecs)
+    d = dt[:, None]
+    coef = np.zeros((len(dt), 4, 3))
+    coef[:, 1] = rates
+    coef[:, 2] = (3 * rotvecs - 2 * d * rates - d * rotvecs_dot) / d**2
+    coef[:, 3] = (-2 * rotvecs + d * rates + d * rotvecs_dot) / d**3
+    return coef
+
+
+def _solve_rates(dt: Array, rates: Array, rotvecs: Array) -> tuple[Array, Array]:
+    # rates[j] holds the rate at key j+1 while iterating (the last row stays the end rate)
+    first = rates[0].copy()
+    to_dot = _rate_to_rotvec_dot(rotvecs)
+    to_rate = rotvec_dot_to_rate(rotvecs)
+    diag = 4 * (1 / dt[:-1] + 1 / dt[1:])[:, None, None] * np.eye(3)
+    system = BlockTridiagonal(
+        2 * to_rate[1:-1] / dt[1:-1, None, None], diag, 2 * to_dot[1:-1] / dt[1:-1, None, None]
+    )
+    b0 = 6 * (rotvecs[:-1] * dt[:-1, None] ** -2 + rotvecs[1:] * dt[1:, None] ** -2)
+    b0[0] -= 2 / dt[0] * to_rate[0] @ first
+    b0[-1] -= 2 / dt[-1] * to_dot[-1] @ rates[-1]
+    for _ in range(MAX_ITER):
+        rotvecs_dot = np.einsum("ijk,ik->ij", to_dot, rates)
+        b = b0 - _nonlinear_term(rotvecs[:-1], rotvecs_dot[:-1])
+        new = system.solve(b)
+        delta = np.abs(new - rates[:-1])
+        rates[:-1] = new
+        if np.all(delta < TOL * (1 + np.abs(new))):
+            break
+    rotvecs_dot = np.einsum("ijk,ik->ij", to_dot, rates)
+    return np.vstack((first, rates[:-1])), rotvecs_dot

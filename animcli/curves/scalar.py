@@ -1,0 +1,242 @@
+"""Scalar and vector channels: every interpolation mode of SPEC §1 for numbers and lists.
+
+A key's mode governs the segment from that key to the next. Step, linear and all the cubic
+Hermite modes (catmull-rom, natural, pchip, akima, hermite, tcb) become one polynomial per
+segment in local time ``s = t - t_i``, computed once when the channel is built; sampling is
+then a segment search and a Horner evaluation. Easing, CSS cubic-bezier and Bézier-handle
+segments are evaluated on just the samples that fall into them.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from . import slopes as slope_rules
+from .bezier import BezierSegments, bezier_handles
+from .easing import EASING_NAMES, css_cubic_bezier, ease
+from .timeline import SCALAR_EXTRAPOLATION, fold, locate
+
+Array = NDArray[np.float64]
+
+CUBIC_MODES = ("catmull-rom", "natural", "pchip", "akima", "hermite", "tcb")
+SCALAR_MODES = ("step", "linear", *CUBIC_MODES, "bezier", *EASING_NAMES, "cubic-bezier")
+KEY_OPTIONS = ("interp", "in", "out", "slope", "tension", "continuity", "bias", "bezier")
+
+
+def _mode_list(interp: str | Sequence[str], k: int) -> list[str]:
+    modes = [interp] * k if isinstance(interp, str) else list(interp)
+    if len(modes) != k:
+        raise ValueError(f"expected {k} per-key modes, got {len(modes)}")
+    for m in modes:
+        if m not in SCALAR_MODES:
+            raise ValueError(f"unknown scalar interpolation mode {m!r}")
+    return modes
+
+
+class ScalarChannel:
+    """A scalar ``(K,)`` or vector ``(K, D)`` channel, sampled with ``sample(t)``.
+
+    ``interp`` is one mode for every key or a list with one per key; ``options`` is an optional
+    list (one mapping per key) of the per-key fields of SPEC §1: ``in``, ``out``, ``slope``
+    (hermite: value units per second; bezier: ``[dt, dv]`` handles), ``tension``,
+    ``continuity``, ``bias`` (tcb) and ``bezier: [x1, y1, x2, y2]`` (cubic-bezier).
+
+    >>> ch = ScalarChannel([0, 1, 2], [0.0, 10.0, 0.0], interp="catmull-rom")
+    >>> float(ch.sample(0.5))
+    6.25
+    """
+
+    def __init__(
+        self,
+        times: ArrayLike,
+        values: ArrayLike,
+        interp: str | Sequence[str] = "linear",
+        extrapolate: str = "constant",
+        options: Sequence[Mapping[str, Any]] | None = None,
+    ) -> None:
+        t = np.asarray(times, dtype=np.float64)
+        v = np.asarray(values, dtype=np.float64)
+        if t.ndim != 1 or len(t) == 0:
+            raise ValueError("times must be a non-empty 1-D array")
+        if v.shape[:1] != t.shape or v.ndim > 2:
+            raise ValueError(f"values must have shape ({len(t)},) or ({len(t)}, D), got {v.shape}")
+        if not (np.all(np.isfinite(t)) and np.all(np.isfinite(v))):
+            raise ValueError("times and values must be finite")
+        if np.any(np.diff(t) <= 0):
+            raise ValueError("key times must strictly increase")
+        if extrapolate not in SCALAR_EXTRAPOLATION:
+            raise ValueError(f"unknown extrapolation {extrapolate!r}")
+        self.vector = v.ndim == 2
+        self.times = t
+        self.values = v.reshape(len(t), -1)
+        self.modes = _mode_list(interp, len(t))
+        self.options: list[Mapping[str, Any]] = [dict(o) for o in options] if options else [{} for _ in t]
+        if len(self.options) != len(t):
+            raise ValueError("options must have one mapping per key")
+        self.extrapolate = extrapolate
+        self._build()
+
+    # -- construction (per-key work, done once) -----------------------------------------------
+
+    def _build(self) -> None:
+        t, p = self.times, self.values
+        k, dim = p.shape
+        nseg = max(k - 1, 0)
+        seg_modes = self.modes[:nseg]
+        h = np.diff(t)
+        self._coef = np.zeros((nseg, 4, dim))  # c0 + c1 s + c2 s² + c3 s³
+        self._coef[:, 0] = p[:-1]
+        slopes_in, slopes_out = self._hermite_slopes(seg_modes)
+        for i, mode in enumerate(seg_modes):
+            if mode == "linear":
+                self._coef[i, 1] = (p[i + 1] - p[i]) / h[i]
+        cubic = np.array([m in CUBIC_MODES for m in seg_modes], dtype=bool)
+        if np.any(cubic):
+            hh = h[cubic, None]
+            delta = (p[1:] - p[:-1])[cubic] / hh
+            m0 = slopes_out[:-1][cubic]
+            m1 = slopes_in[1:][cubic]
+            self._coef[cubic, 1] = m0
+            self._coef[cubic, 2] = (3 * delta - 2 * m0 - m1) / hh
+            self._coef[cubic, 3] = (m0 + m1 - 2 * delta) / (hh * hh)
+        self._special = np.array([m not in ("step", "linear", *CUBIC_MODES) for m in seg_modes], dtype=bool)
+        self._mode_code = np.array([SCALAR_MODES.index(m) for m in seg_modes], dtype=np.intp)
+        self._css = np.array([self._css_params(j) for j in range(nseg)]).reshape(nseg, 4)
+        self._bezier: BezierSegments | None = None
+        if "bezier" in seg_modes:
+            cr = slope_rules.catmull_rom(t, p)
+            self._bezier = bezier_handles(t, p, cr, self.options, [m == "bezier" for m in seg_modes])
+
+    def _hermite_slopes(self, seg_modes: list[str]) -> tuple[Array, Array]:
+        """Incoming and outgoing slopes per key, ``(K, D)`` each, for the cubic segments."""
+        t, p = self.times, self.values
+        s_in = np.zeros_like(p)
+        s_out = np.zeros_like(p)
+        if len(t) < 2:
+            return s_in, s_out
+        needed = set(seg_modes) & set(CUBIC_MODES)
+        cr = slope_rules.catmull_rom(t, p)
+        by_mode: dict[str, tuple[Array, Array]] = {}
+        for mode in needed:
+            if mode in ("catmull-rom", "natural", "pchip", "akima"):
+                fn = {"catmull-rom": slope_rules.catmull_rom, "natural": slope_rules.natural,
+                      "pchip": slope_rules.pchip, "akima": slope_rules.akima}[mode]  # fmt: skip
+                m = cr if mode == "catmull-rom" else fn(t, p)
+                by_mode[mode] = (m, m)
+            elif mode == "tcb":
+                opt = self.options
+                tcb = [[float(o.get(f, 0.0)) for o in opt] for f in ("tension", "continuity", "bias")]
+                by_mode[mode] = slope_rules.tcb(t, p, *(np.array(a) for a in tcb))
+            else:  # hermite: explicit slopes, catmull-rom where missing
+                mi, mo = cr.copy(), cr.copy()
+                for j, o in enumerate(self.options):
+                    if "slope" in o:
+                        mi[j] = mo[j] = o["slope"]
+                    if "in" in o:
+                        mi[j] = o["in"]
+                    if "out" in o:
+                        mo[j] = o["out"]
+                by_mode[mode] = (mi, mo)
+        # segment i uses the outgoing slope of key i and the incoming slope of key i+1,
+        # both by segment i's mode
+        for i, mode in enumerate(seg_modes):
+            if mode in by_mode:
+                mi, mo = by_mode[mode]
+                s_out[i] = mo[i]
+                s_in[i + 1] = mi[i + 1]
+        return s_in, s_out
+
+    # -- evaluation -------------------------------------------------------------------------
+
+    def sample(self, t: ArrayLike, derivative: bool = False) -> Array:
+        """Values at times ``t`` (any shape): shape ``t.shape`` for a scalar channel,
+        ``t.shape + (D,)`` for a vector one. With ``derivative`` the analytic time
+        derivative (value units per second) instead."""
+        t = np.asarray(t, dtype=np.float64)
+        flat = t.reshape(-1)
+        out = self._evaluate(flat, derivative)
+        shape = t.shape + ((out.shape[1],) if self.vector else ())
+        return out.reshape(shape)
+
+    def _evaluate(self, t: Array, derivative: bool) -> Array:
+        times, p = self.times, self.values
+        t0, tn = float(times[0]), float(times[-1])
+        if len(times) == 1:
+            return np.zeros((len(t), p.shape[1])) if derivative else np.repeat(p, len(t), axis=0)
+        t_in, k, direction = fold(t, t0, tn, self.extrapolate)
+        out = self._inside(t_in, derivative)
+        if derivative:
+            out *= direction[:, None]
+        if self.extrapolate == "cycle-offset" and not derivative:
+            out += k[:, None] * (p[-1] - p[0])
+        elif self.extrapolate == "linear":
+            out = self._extend_linearly(t, out, derivative)
+        return out
+
+    def _extend_linearly(self, t: Array, out: Array, derivative: bool) -> Array:
+        times = self.times
+        t0, tn = float(times[0]), float(times[-1])
+        ends = np.array([t0, tn])
+        slope = self._segment_values(ends, np.array([0, len(times) - 2]), True)
+        before, after = t < t0, t > tn
+        if derivative:
+            out[before] = slope[0]
+            out[after] = slope[1]
+        else:
+            out[before] += (t[before] - t0)[:, None] * slope[0]
+            out[after] += (t[after] - tn)[:, None] * slope[1]
+        return out
+
+    def _inside(self, t: Array, derivative: bool) -> Array:
+        """Values (or derivatives) at times already inside ``[t_0, t_n]``."""
+        i = locate(self.times, t)
+        out = self._segment_values(t, i, derivative)
+        # the last key's own value at t_n exactly (a step segment ends just before it)
+        at_end = t >= self.times[-1]
+        if np.any(at_end) and not derivative:
+            out[at_end] = self.values[-1]
+        return out
+
+    def _segment_values(self, t: Array, i: NDArray[np.intp], derivative: bool) -> Array:
+        s = (t - self.times[i])[:, None]
+        c = self._coef[i]
+        if derivative:
+            out = c[:, 1] + s * (2 * c[:, 2] + s * (3 * c[:, 3]))
+        else:
+            out = c[:, 0] + s * (c[:, 1] + s * (c[:, 2] + s * c[:, 3]))
+        if np.any(self._special):
+            self._special_segments(t, i, out, derivative)
+        return out
+
+    def _special_segments(self, t: Array, i: NDArray[np.intp], out: Array, derivative: bool) -> None:
+        times, p = self.times, self.values
+        special = self._special[i]
+        if not np.any(special):
+            return
+        idx = np.nonzero(special)[0]
+        codes = self._mode_code[i[idx]]
+        for code in np.unique(codes):
+            mode = SCALAR_MODES[code]
+            sel = idx[codes == code]
+            sj = i[sel]
+            if mode == "bezier":
+                assert self._bezier is not None
+                out[sel] = self._bezier.evaluate(t[sel], sj, derivative)
+                continue
+            h = times[sj + 1] - times[sj]
+            u = np.clip((t[sel] - times[sj]) / h, 0.0, 1.0)
+            if mode == "cubic-bezier":
+                c = self._css[sj]
+                e, de = css_cubic_bezier(c[:, 0], c[:, 1], c[:, 2], c[:, 3], u)
+            else:
+                e, de = ease(mode, u)
+            span = p[sj + 1] - p[sj]
+            out[sel] = span * (de / h)[:, None] if derivative else p[sj] + span * e[:, None]
+
+    def _css_params(self, j: int) -> tuple[float, float, float, float]:
+        b = self.options[j].get("bezier", (0.25, 0.1, 0.25, 1.0))
+        return (float(b[0]), float(b[1]), float(b[2]), float(b[3]))

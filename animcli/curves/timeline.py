@@ -1,0 +1,70 @@
+"""What every channel shares: the segment search and the extrapolation of time.
+
+A channel with keys at ``t_0 < ... < t_n`` evaluates a sample time in three steps:
+fold the time into ``[t_0, t_n]`` by the extrapolation mode (``fold``), find each time's
+segment (``locate``), then evaluate that segment's math. Only the last step differs per mode.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+Array = NDArray[np.float64]
+
+SCALAR_EXTRAPOLATION = ("constant", "linear", "cycle", "cycle-offset", "pingpong")
+ROTATION_EXTRAPOLATION = ("constant", "cycle", "cycle-offset", "pingpong")
+
+
+def locate(times: Array, t: Array) -> NDArray[np.intp]:
+    """Segment index ``i`` with ``times[i] <= t < times[i+1]``, clipped to ``[0, K-2]``.
+
+    For a sorted, evenly spaced ``t`` (the usual sampling grid) the search is done once per
+    key rather than once per sample: the boundaries are found with ``K`` searches into ``t``
+    and the indices filled between them.
+    """
+    n = len(times)
+    if n < 2:
+        return np.zeros(t.shape, dtype=np.intp)
+    if t.ndim == 1 and len(t) > 4 * n and _is_sorted(t):
+        starts = np.searchsorted(t, times[1:-1], side="left")
+        idx = np.zeros(len(t), dtype=np.intp)
+        np.add.at(idx, starts[starts < len(t)], 1)
+        return np.cumsum(idx, out=idx)
+    i = np.searchsorted(times, t, side="right") - 1
+    return np.clip(i, 0, n - 2, out=i)
+
+
+def _is_sorted(t: Array) -> bool:
+    return bool(np.all(t[1:] >= t[:-1]))
+
+
+def fold(t: Array, t0: float, tn: float, mode: str) -> tuple[Array, Array, Array]:
+    """Fold sample times into ``[t0, tn]`` for the repeating extrapolation modes.
+
+    Returns ``(t_in, k, direction)``: the time inside the key range, the repetition index
+    ``k = ⌊(t - t0)/T⌋`` (0 inside the range, negative before it) and ``±1``, the sign of
+    ``d t_in / d t`` (-1 on the backward legs of ``pingpong``). ``constant`` and ``linear``
+    clamp, with ``direction`` 0 outside the range.
+    """
+    t = np.asarray(t, dtype=np.float64)
+    inside = (t >= t0) & (t <= tn)
+    k = np.zeros_like(t)
+    direction = np.ones_like(t)
+    period = tn - t0
+    if mode in ("constant", "linear") or period <= 0:
+        direction = np.where(inside, 1.0, 0.0)
+        return np.clip(t, t0, tn), k, direction
+    rel = t - t0
+    reps = np.floor(rel / period)
+    rem = rel - reps * period
+    rem = np.clip(rem, 0.0, period)
+    if mode == "pingpong":
+        odd = np.mod(reps, 2) == 1
+        folded = np.where(odd, tn - rem, t0 + rem)
+        direction = np.where(inside | ~odd, 1.0, -1.0)
+    else:
+        folded = t0 + rem
+    t_in = np.where(inside, t, folded)
+    k = np.where(inside, 0.0, reps)
+    return t_in, k, direction

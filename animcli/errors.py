@@ -1,0 +1,55 @@
+"""The one exception family of the library, and the warnings it collects."""
+
+from __future__ import annotations
+
+import difflib
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+
+class ClipError(Exception):
+    """A clip that cannot be used, with where it went wrong.
+
+    ``file``, ``line`` and ``col`` (1-based, ``None`` when unknown) point into the source text;
+    ``where`` is the path inside the document, like ``channels.theta1.keys[2].t``.
+    ``str(err)`` is the one-line form ``FILE:LINE:COL: WHERE: WHAT``.
+    """
+
+    def __init__(
+        self, message: str, *, file: str = "<clip>", line: int | None = None, col: int | None = None, where: str = ""
+    ) -> None:
+        super().__init__(message)
+        self.message = message
+        self.file = file
+        self.line = line
+        self.col = col
+        self.where = where
+
+    def __str__(self) -> str:
+        parts = [self.file]
+        if self.line is not None:
+            parts.append(str(self.line))
+            if self.col is not None:
+                parts.append(str(self.col))
+        head = ":".join(parts)
+        return f"{head}: {self.where}: {self.message}" if self.where else f"{head}: {self.message}"
+
+
+@dataclass(frozen=True)
+class ClipWarning:
+    """Something in a clip that works but is probably not what its author meant."""
+
+    message: str
+    file: str = "<clip>"
+    line: int | None = None
+    col: int | None = None
+    where: str = ""
+
+    def __str__(self) -> str:
+        return str(ClipError(self.message, file=self.file, line=self.line, col=self.col, where=self.where))
+
+
+def suggestion(word: str, choices: Iterable[str]) -> str:
+    """`` (did you mean 'x'?)`` for the closest of ``choices``, or an empty string."""
+    close = difflib.get_close_matches(word, list(choices), n=1, cutoff=0.6)
+    return f" (did you mean {close[0]!r}?)" if close else ""

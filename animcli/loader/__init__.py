@@ -1,0 +1,124 @@
+"""The clip file (YAML, format 1): the only module that knows the format.
+
+``load(path)`` and ``loads(text)`` return a :class:`animcli.clip.Clip` or raise
+:class:`animcli.ClipError` — nothing else, whatever the input.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+from typing import Any
+
+
+from ..clip import Clip
+from ..errors import ClipError, ClipWarning
+from . import nodes as N
+from .channels import ParsedChannel, RotationInfo, parse_channel
+
+TOP_FIELDS = ("animcli", "name", "fps", "units", "start", "end", "channels", "skeleton", "render")
+NAME_RE = re.compile(r"[A-Za-z_][A-Za-z0-9_-]*\Z")
+MAX_BYTES = 64 * 1024 * 1024
+
+
+def load(path: str | os.PathLike[str]) -> Clip:
+    """Read a clip from a file (``"-"`` is not special here; see the CLI)."""
+    name = os.fspath(path)
+    try:
+        with open(name, "rb") as fh:
+            data = fh.read(MAX_BYTES + 1)
+    except FileNotFoundError:
+        raise ClipError("no such file", file=name) from None
+    except IsADirectoryError:
+        raise ClipError("is a folder, not a clip file", file=name) from None
+    except OSError as exc:
+        raise ClipError(f"cannot read: {exc.strerror or exc}", file=name) from None
+    return loads(data, source=name)
+
+
+def loads(text: str | bytes, source: str = "<clip>") -> Clip:
+    """Parse clip text (``str`` or UTF-8 ``bytes``)."""
+    try:
+        return _loads(text, source)
+    except ClipError:
+        raise
+    except (RecursionError, MemoryError):
+        raise ClipError("document too deeply nested or too large", file=source) from None
+    except Exception as exc:  # a bug, but the contract is ClipError only  # noqa: BLE001
+        raise ClipError(f"could not read the clip ({type(exc).__name__}: {exc})", file=source) from None
+
+
+def _decode(text: str | bytes, source: str) -> str:
+    if isinstance(text, str):
+        return text
+    if len(text) > MAX_BYTES:
+        raise ClipError(f"file larger than {MAX_BYTES // (1024 * 1024)} MiB", file=source)
+    try:
+        return text.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        line = text[: exc.start].count(b"\n") + 1
+        col = exc.start - (text.rfind(b"\n", 0, exc.start) + 1) + 1
+        raise ClipError("not UTF-8 text", file=source, line=line, col=col) from None
+
+
+def _loads(raw: str | bytes, source: str) -> Clip:
+    text = _decode(raw, source)
+    if "\x00" in text:
+        raise ClipError("not a text file (contains NUL bytes)", file=source)
+    ctx = N.Ctx(source)
+    root = N.compose(text, ctx)
+    if root is None:
+        raise ClipError("empty clip: expected a mapping with 'channels'", file=source, line=1, col=1)
+    top = N.mapping(root, ctx, "", TOP_FIELDS)
+    if "animcli" in top:
+        version = N.number(top["animcli"], ctx, "animcli")
+        if version != 1:
+            raise ctx.error(top["animcli"], "animcli", f"format version {version:g} is not supported (this is 1)")
+    name = N.text(top["name"], ctx, "name") if "name" in top else os.path.splitext(os.path.basename(source))[0]
+    fps = 30.0
+    if "fps" in top:
+        fps = N.number(top["fps"], ctx, "fps")
+        if fps <= 0:
+            raise ctx.error(top["fps"], "fps", f"fps must be positive, found {fps:g}")
+    units = N.choice(top["units"], ctx, "units", ("degrees", "radians"), "units") if "units" in top else "degrees"
+    scale = 3.141592653589793 / 180.0 if units == "degrees" else 1.0
+    if "channels" not in top:
+        raise ctx.error(root, "", "missing 'channels'")
+    chan_nodes = N.mapping(top["channels"], ctx, "channels")
+    if not chan_nodes:
+        raise ctx.error(top["channels"], "channels", "no channels")
+    warnings: list[ClipWarning] = []
+    parsed: dict[str, ParsedChannel] = {}
+    for cname, cnode in chan_nodes.items():
+        if not NAME_RE.match(cname):
+            key = next(k for k, _ in top["channels"].value if k.value == cname)
+            raise ctx.error(key, f"channels.{cname}", "channel names are letters, digits, _ and -, "
+                            "starting with a letter or _")  # fmt: skip
+        parsed[cname] = parse_channel(cname, cnode, ctx, scale, warnings)
+    first = min(float(p.channel.key_times[0]) for p in parsed.values())
+    last = max(float(p.channel.key_times[-1]) for p in parsed.values())
+    start = N.number(top["start"], ctx, "start") if "start" in top else first
+    end = N.number(top["end"], ctx, "end") if "end" in top else last
+    if ("start" in top or "end" in top) and not start < end:
+        node = top.get("end", top.get("start"))
+        raise ctx.error(node, "end" if "end" in top else "start", f"start ({start:g}) must be before end ({end:g})")
+    if start > end:
+        end = start
+    render: dict[str, Any] = {}
+    clip = Clip(
+        channels={k: p.channel for k, p in parsed.items()},
+        name=name,
+        fps=fps,
+        units=units,
+        start=start,
+        end=end,
+        source=source,
+        warnings=warnings,
+        skeleton=top.get("skeleton"),
+        render=render,
+        rotation_info={k: p.rotation for k, p in parsed.items() if p.rotation is not None},
+    )
+    return clip
+
+
+__all__ = ["load", "loads", "RotationInfo"]

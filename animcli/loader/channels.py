@@ -1,0 +1,353 @@
+"""Turning one ``channels.NAME`` node into a checked channel (scalar, vector or rotation)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import yaml
+
+from .. import rotations as rot
+from ..clip import Channel
+from ..curves.easing import EASING_NAMES
+from ..curves.rotation import RotationChannel
+from ..curves.rotation_modes import ROTATION_MODES
+from ..curves.scalar import SCALAR_MODES, ScalarChannel
+from ..curves.timeline import ROTATION_EXTRAPOLATION, SCALAR_EXTRAPOLATION
+from ..errors import ClipWarning
+from . import nodes as N
+
+CHANNEL_FIELDS = ("type", "interp", "extrapolate", "keys", "order", "shortest", "ease", "bezier",
+                  "tension", "continuity", "bias")  # fmt: skip
+SCALAR_KEY_FIELDS = ("t", "v", "interp", "in", "out", "slope", "tension", "continuity", "bias", "bezier")
+ROTATION_FORMS = ("quat", "euler", "axis", "rotvec", "matrix", "rpy")
+ROTATION_KEY_FIELDS = ("t", "v", *ROTATION_FORMS, "angle", "order", "interp", "ease", "bezier")
+EASES = (*EASING_NAMES, "cubic-bezier")
+MATRIX_TOLERANCE = 1e-6
+MATRIX_FAR = 0.1
+
+
+@dataclass
+class RotationInfo:
+    """What ``animcli check`` needs to know about a rotation channel beyond its curve."""
+
+    order: str
+    euler_keyed: bool
+    shortest: bool
+    written_quats: list[tuple[int, np.ndarray]] = field(default_factory=list)
+
+
+@dataclass
+class ParsedChannel:
+    channel: Channel
+    rotation: RotationInfo | None = None
+
+
+def parse_channel(
+    name: str, node: yaml.Node, ctx: N.Ctx, angle_scale: float, warnings: list[ClipWarning]
+) -> ParsedChannel:
+    where = f"channels.{name}"
+    m = N.mapping(node, ctx, where, CHANNEL_FIELDS)
+    if "keys" not in m:
+        raise ctx.error(node, where, "missing 'keys'")
+    keys = N.sequence(m["keys"], ctx, f"{where}.keys")
+    if not keys:
+        raise ctx.error(m["keys"], f"{where}.keys", "a channel needs at least one key")
+    kind = None
+    if "type" in m:
+        kind = N.choice(m["type"], ctx, f"{where}.type", ("scalar", "vector", "rotation"), "channel type")
+    if kind is None:
+        orientation = any(isinstance(k, yaml.MappingNode) and any(
+            isinstance(kn, yaml.ScalarNode) and kn.value in ROTATION_FORMS for kn, _ in k.value) for k in keys)
+        kind = "rotation" if orientation else None
+    if kind == "rotation":
+        return _rotation_channel(name, m, keys, ctx, where, angle_scale, warnings)
+    for only in ("order", "shortest", "ease"):
+        if only in m:
+            raise ctx.error(m[only], f"{where}.{only}", f"'{only}' applies to rotation channels only")
+    return ParsedChannel(_scalar_channel(name, m, keys, ctx, where, kind, warnings))
+
+
+def _key_time(node: yaml.Node, ctx: N.Ctx, where: str, prev: float | None) -> float:
+    t = N.number(node, ctx, where)
+    if prev is not None and not t > prev:
+        raise ctx.error(node, where, f"key times must increase ({t:g} after {prev:g})")
+    return t
+
+
+def _split_key(
+    key: yaml.Node, ctx: N.Ctx, where: str, fields: tuple[str, ...]
+) -> tuple[yaml.Node, yaml.Node | None, dict[str, yaml.Node]]:
+    """``(t node, value node or None, other fields)`` of a ``[t, v]`` or mapping key."""
+    if isinstance(key, yaml.SequenceNode):
+        if len(key.value) != 2:
+            raise ctx.error(key, where, f"a key is [t, value], found a list of {len(key.value)}")
+        return key.value[0], key.value[1], {}
+    if isinstance(key, yaml.MappingNode):
+        km = N.mapping(key, ctx, where, fields)
+        if "t" not in km:
+            raise ctx.error(key, where, "missing 't'")
+        t = km.pop("t")
+        return t, km.pop("v", None), km
+    raise ctx.error(key, where, f"a key is [t, value] or a mapping with t, found {N.describe(key)}")
+
+
+# --- scalar and vector ---------------------------------------------------------------------
+
+
+def _value(node: yaml.Node, ctx: N.Ctx, where: str) -> float | list[float]:
+    if isinstance(node, yaml.SequenceNode):
+        if not node.value:
+            raise ctx.error(node, where, "a vector value needs at least one component")
+        return N.numbers(node, ctx, where)
+    return N.number(node, ctx, where)
+
+
+def _scalar_channel(
+    name: str, m: dict[str, yaml.Node], keys: list[yaml.Node], ctx: N.Ctx, where: str, kind: str | None,
+    warnings: list[ClipWarning],
+) -> Channel:
+    default_interp = "linear"
+    if "interp" in m:
+        default_interp = N.choice(m["interp"], ctx, f"{where}.interp", SCALAR_MODES, "interpolation mode")
+    extrapolate = "constant"
+    if "extrapolate" in m:
+        extrapolate = N.choice(m["extrapolate"], ctx, f"{where}.extrapolate", SCALAR_EXTRAPOLATION, "extrapolation")
+    channel_opts: dict[str, Any] = {}
+    for f in ("tension", "continuity", "bias"):
+        if f in m:
+            channel_opts[f] = N.number(m[f], ctx, f"{where}.{f}")
+    if "bezier" in m:
+        channel_opts["bezier"] = _css(m["bezier"], ctx, f"{where}.bezier")
+
+    times: list[float] = []
+    values: list[Any] = []
+    modes: list[str] = []
+    raw_opts: list[dict[str, yaml.Node]] = []
+    dim: int | None = None
+    prev: float | None = None
+    for i, key in enumerate(keys):
+        kw = f"{where}.keys[{i}]"
+        tn, vn, extra = _split_key(key, ctx, kw, SCALAR_KEY_FIELDS)
+        t = _key_time(tn, ctx, f"{kw}.t" if isinstance(key, yaml.MappingNode) else f"{kw}[0]", prev)
+        prev = t
+        if vn is None:
+            raise ctx.error(key, kw, "missing 'v'")
+        vw = f"{kw}.v" if isinstance(key, yaml.MappingNode) else f"{kw}[1]"
+        v = _value(vn, ctx, vw)
+        this_dim = len(v) if isinstance(v, list) else 0
+        if dim is None:
+            dim = this_dim
+            if kind == "vector" and dim == 0:
+                raise ctx.error(vn, vw, "a vector channel needs list values")
+            if kind == "scalar" and dim > 0:
+                raise ctx.error(vn, vw, "a scalar channel needs number values")
+        elif this_dim != dim:
+            expect = f"a list of {dim}" if dim else "a number"
+            raise ctx.error(vn, vw, f"expected {expect} like the first key, found {N.describe(vn)}")
+        mode = default_interp
+        if "interp" in extra:
+            mode = N.choice(extra.pop("interp"), ctx, f"{kw}.interp", SCALAR_MODES, "interpolation mode")
+        times.append(t)
+        values.append(v)
+        modes.append(mode)
+        raw_opts.append(extra)
+    assert dim is not None
+    width = max(dim, 1)
+    options = [_scalar_options(i, raw_opts, modes, channel_opts, ctx, f"{where}.keys[{i}]", width, dim > 0, warnings)
+               for i in range(len(keys))]  # fmt: skip
+    curve = ScalarChannel(np.array(times), np.array(values, dtype=np.float64), modes, extrapolate, options)
+    return Channel(name, "vector" if dim else "scalar", curve, width, np.array(times), modes)
+
+
+def _css(node: yaml.Node, ctx: N.Ctx, where: str) -> list[float]:
+    x1, y1, x2, y2 = N.numbers(node, ctx, where, 4)
+    if not (0 <= x1 <= 1 and 0 <= x2 <= 1):
+        raise ctx.error(node, where, f"cubic-bezier x1 and x2 must lie in [0, 1], found {x1:g} and {x2:g}")
+    return [x1, y1, x2, y2]
+
+
+def _slope(node: yaml.Node, ctx: N.Ctx, where: str, width: int, dim_is_vector: bool) -> Any:
+    if dim_is_vector:
+        return N.numbers(node, ctx, where, width)
+    return N.number(node, ctx, where)
+
+
+def _handle(node: yaml.Node, ctx: N.Ctx, where: str, width: int, vector: bool, incoming: bool) -> tuple[float, Any]:
+    items = N.sequence(node, ctx, where)
+    if len(items) != 2:
+        raise ctx.error(node, where, "a bezier handle is [dt, dv]")
+    dt = N.number(items[0], ctx, f"{where}[0]")
+    dv = _slope(items[1], ctx, f"{where}[1]", width, vector)
+    if incoming and dt > 0:
+        raise ctx.error(items[0], f"{where}[0]", f"an 'in' handle points back in time (dt <= 0), found {dt:g}")
+    if not incoming and dt < 0:
+        raise ctx.error(items[0], f"{where}[0]", f"an 'out' handle points forward in time (dt >= 0), found {dt:g}")
+    return dt, dv
+
+
+def _scalar_options(
+    i: int, raw: list[dict[str, yaml.Node]], modes: list[str], channel_opts: dict[str, Any], ctx: N.Ctx, kw: str,
+    width: int, vector: bool, warnings: list[ClipWarning],
+) -> dict[str, Any]:
+    opts: dict[str, Any] = dict(channel_opts)
+    extra = raw[i]
+    for f in ("tension", "continuity", "bias"):
+        if f in extra:
+            opts[f] = N.number(extra[f], ctx, f"{kw}.{f}")
+    if "bezier" in extra:
+        opts["bezier"] = _css(extra["bezier"], ctx, f"{kw}.bezier")
+    last = i == len(modes) - 1
+    if modes[i] == "cubic-bezier" and not last and "bezier" not in opts:
+        raise ctx.error(None, kw, "cubic-bezier needs 'bezier: [x1, y1, x2, y2]' on the key or the channel")
+    if "slope" in extra:
+        opts["slope"] = _slope(extra["slope"], ctx, f"{kw}.slope", width, vector)
+    # 'out' belongs to the segment leaving this key, 'in' to the one arriving at it
+    for f, seg in (("out", i if not last else None), ("in", i - 1 if i > 0 else None)):
+        if f not in extra:
+            continue
+        seg_mode = modes[seg] if seg is not None else None
+        if seg_mode == "bezier":
+            opts[f] = _handle(extra[f], ctx, f"{kw}.{f}", width, vector, incoming=(f == "in"))
+        elif seg_mode == "hermite":
+            opts[f] = _slope(extra[f], ctx, f"{kw}.{f}", width, vector)
+        else:
+            node = extra[f]
+            warnings.append(ClipWarning(f"'{f}' has no effect here (the segment is {seg_mode or 'outside the keys'})",
+                                        ctx.file, node.start_mark.line + 1, node.start_mark.column + 1, f"{kw}.{f}"))
+    return opts
+
+
+# --- rotations -----------------------------------------------------------------------------
+
+
+def _rotation_channel(
+    name: str, m: dict[str, yaml.Node], keys: list[yaml.Node], ctx: N.Ctx, where: str, angle_scale: float,
+    warnings: list[ClipWarning],
+) -> ParsedChannel:
+    for f in ("tension", "continuity", "bias"):
+        if f in m:
+            raise ctx.error(m[f], f"{where}.{f}", f"'{f}' applies to scalar tcb channels only")
+    interp = "slerp"
+    if "interp" in m:
+        interp = N.choice(m["interp"], ctx, f"{where}.interp", ROTATION_MODES, "rotation interpolation mode")
+    extrapolate = "constant"
+    if "extrapolate" in m:
+        extrapolate = N.choice(m["extrapolate"], ctx, f"{where}.extrapolate", ROTATION_EXTRAPOLATION,
+                               "rotation extrapolation")  # fmt: skip
+    order = "ZYX"
+    if "order" in m:
+        order = N.choice(m["order"], ctx, f"{where}.order", rot.EULER_ORDERS, "Euler order")
+    shortest = N.boolean(m["shortest"], ctx, f"{where}.shortest") if "shortest" in m else True
+    channel_ease = N.choice(m["ease"], ctx, f"{where}.ease", EASES, "easing") if "ease" in m else None
+    channel_css = _css(m["bezier"], ctx, f"{where}.bezier") if "bezier" in m else None
+
+    times: list[float] = []
+    quats: list[np.ndarray] = []
+    euler_rows: list[list[float]] = []
+    modes: list[str] = []
+    eases: list[str | None] = []
+    options: list[dict[str, Any]] = []
+    info = RotationInfo(order, False, shortest)
+    prev: float | None = None
+    for i, key in enumerate(keys):
+        kw = f"{where}.keys[{i}]"
+        tn, vn, extra = _split_key(key, ctx, kw, ROTATION_KEY_FIELDS)
+        t = _key_time(tn, ctx, f"{kw}.t" if isinstance(key, yaml.MappingNode) else f"{kw}[0]", prev)
+        prev = t
+        if vn is not None:
+            extra["quat"] = vn
+        q, euler = _orientation(key, extra, ctx, kw, order, angle_scale, warnings, info, i)
+        mode = N.choice(extra["interp"], ctx, f"{kw}.interp", ROTATION_MODES, "rotation interpolation mode") \
+            if "interp" in extra else interp
+        e = N.choice(extra["ease"], ctx, f"{kw}.ease", EASES, "easing") if "ease" in extra else channel_ease
+        css = _css(extra["bezier"], ctx, f"{kw}.bezier") if "bezier" in extra else channel_css
+        if e == "cubic-bezier" and css is None and i < len(keys) - 1:
+            raise ctx.error(key, kw, "ease: cubic-bezier needs 'bezier: [x1, y1, x2, y2]' on the key or the channel")
+        times.append(t)
+        quats.append(q)
+        euler_rows.append(euler)
+        modes.append(mode)
+        eases.append(e)
+        options.append({"bezier": css} if css is not None else {})
+    qa = np.array(quats)
+    if not shortest:
+        for i in range(1, len(qa)):
+            if float(np.dot(qa[i - 1], qa[i])) < 0:
+                warnings.append(ClipWarning(
+                    "more than 180 degrees from the previous key; with 'shortest: false' it turns the long way",
+                    ctx.file, *_mark(keys[i]), f"{where}.keys[{i}]"))  # fmt: skip
+    curve = RotationChannel(np.array(times), qa, modes, extrapolate, shortest, eases, order,
+                            np.array(euler_rows), options)  # fmt: skip
+    channel = Channel(name, "rotation", curve, 4, np.array(times), modes)
+    return ParsedChannel(channel, info)
+
+
+def _mark(node: yaml.Node) -> tuple[int, int]:
+    return node.start_mark.line + 1, node.start_mark.column + 1
+
+
+def _orientation(
+    key: yaml.Node, extra: dict[str, yaml.Node], ctx: N.Ctx, kw: str, channel_order: str, scale: float,
+    warnings: list[ClipWarning], info: RotationInfo, index: int,
+) -> tuple[np.ndarray, list[float]]:
+    """The key's unit quaternion and, when written as Euler angles in the channel's order, those
+    angles in radians (NaN otherwise)."""
+    forms = [f for f in ROTATION_FORMS if f in extra]
+    if "angle" in extra and "axis" not in extra:
+        raise ctx.error(extra["angle"], f"{kw}.angle", "'angle' goes with 'axis'")
+    if len(forms) != 1:
+        msg = "needs an orientation: one of " + ", ".join(ROTATION_FORMS) if not forms else \
+            f"has more than one orientation ({', '.join(forms)}); keep one"
+        raise ctx.error(key, kw, msg)
+    form = forms[0]
+    node = extra[form]
+    fw = f"{kw}.{form}"
+    nan = [float("nan")] * 3
+    if "order" in extra and form != "euler":
+        raise ctx.error(extra["order"], f"{kw}.order", "'order' goes with 'euler'")
+    if form == "quat":
+        q = np.array(N.numbers(node, ctx, fw, 4))
+        norm = float(np.linalg.norm(q))
+        if norm == 0:
+            raise ctx.error(node, fw, "a zero quaternion has no orientation")
+        if abs(norm - 1) > 1e-6:
+            warnings.append(ClipWarning(f"quaternion of length {norm:.6g} renormalised", ctx.file, *_mark(node), fw))
+        info.written_quats.append((index, q / norm))
+        return q / norm, nan
+    if form == "euler":
+        order = channel_order
+        if "order" in extra:
+            order = N.choice(extra["order"], ctx, f"{kw}.order", rot.EULER_ORDERS, "Euler order")
+        angles = np.array(N.numbers(node, ctx, fw, 3)) * scale
+        info.euler_keyed = True
+        return rot.quat_from_euler(angles, order), (list(angles) if order == channel_order else nan)
+    if form == "rpy":
+        info.euler_keyed = True
+        return rot.quat_from_rpy(np.array(N.numbers(node, ctx, fw, 3)) * scale), nan
+    if form == "rotvec":
+        return rot.quat_from_rotvec(np.array(N.numbers(node, ctx, fw, 3)) * scale), nan
+    if form == "axis":
+        axis = np.array(N.numbers(node, ctx, fw, 3))
+        if "angle" not in extra:
+            raise ctx.error(node, fw, "'axis' needs an 'angle'")
+        angle = N.number(extra["angle"], ctx, f"{kw}.angle") * scale
+        if not np.any(axis) and angle != 0:
+            raise ctx.error(node, fw, "a zero axis with a non-zero angle has no direction to turn about")
+        return rot.quat_from_axis_angle(axis, angle), nan
+    rows = N.sequence(node, ctx, fw)
+    if len(rows) != 3:
+        raise ctx.error(node, fw, f"a matrix is 3 rows of 3 numbers, found {len(rows)} rows")
+    mat = np.array([N.numbers(r, ctx, f"{fw}[{j}]", 3) for j, r in enumerate(rows)])
+    det = float(np.linalg.det(mat))
+    if det <= 0:
+        raise ctx.error(node, fw, f"det = {det:.6g} <= 0: a reflection or singular matrix is not a rotation")
+    err = float(rot.orthonormality_error(mat))
+    if err > MATRIX_FAR:
+        raise ctx.error(node, fw, f"not a rotation matrix (|RᵀR - I| = {err:.3g}, far from any rotation)")
+    if err > MATRIX_TOLERANCE:
+        warnings.append(ClipWarning(f"matrix not orthonormal (|RᵀR - I| = {err:.3g}); projected onto the nearest "
+                                    "rotation", ctx.file, *_mark(node), fw))  # fmt: skip
+        mat = rot.nearest_rotation(mat)
+    return rot.quat_from_matrix(mat), nan

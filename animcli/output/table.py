@@ -1,0 +1,163 @@
+"""Sample tables: the columns of SPEC §2 and their CSV, TSV and JSON forms.
+
+Numbers are written in the shortest form that reads back to the same float (Python's
+``repr``), or with ``precision`` significant digits. Tables are built and written in chunks,
+so a long table streams to a pipe and never sits whole in memory.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable, Iterable, Iterator
+from dataclasses import dataclass
+from typing import IO
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .. import rotations as rot
+from ..clip import Clip
+
+Array = NDArray[np.float64]
+CHUNK = 65536
+REPRESENTATIONS = ("quat", "matrix", "rotvec", "axis-angle", "euler:ORDER", "rpy")
+
+
+@dataclass(frozen=True)
+class Representation:
+    """How rotation channels become columns: ``kind`` is quat, matrix, rotvec, axis-angle,
+    euler or rpy; ``order`` the Euler order for euler."""
+
+    kind: str
+    order: str = ""
+
+    @classmethod
+    def parse(cls, text: str) -> Representation:
+        """``quat``, ``matrix``, ``rotvec``, ``axis-angle``, ``euler:ORDER`` or ``rpy``; ``ValueError`` else."""
+        kind, _, order = text.partition(":")
+        if kind == "euler":
+            rot.check_euler_order(order or "ZYX")
+            return cls("euler", order or "ZYX")
+        if kind in ("quat", "matrix", "rotvec", "axis-angle", "rpy") and not order:
+            return cls(kind)
+        raise ValueError(f"unknown rotation representation {text!r}; expected one of {', '.join(REPRESENTATIONS)}")
+
+    def suffixes(self) -> list[str]:
+        if self.kind == "quat":
+            return ["w", "x", "y", "z"]
+        if self.kind == "matrix":
+            return [f"m{i}{j}" for i in range(3) for j in range(3)]
+        if self.kind == "rotvec":
+            return ["rx", "ry", "rz"]
+        if self.kind == "axis-angle":
+            return ["ax", "ay", "az", "angle"]
+        return ["e1", "e2", "e3"]
+
+    def convert(self, q: Array, angle_scale: float) -> Array:
+        """Quaternions ``(M, 4)`` to this representation's columns ``(M, C)``; angles in file units."""
+        if self.kind == "quat":
+            return q
+        if self.kind == "matrix":
+            return rot.matrix_from_quat(q).reshape(len(q), 9)
+        if self.kind == "rotvec":
+            return rot.rotvec_from_quat(q) / angle_scale
+        if self.kind == "axis-angle":
+            axis, angle = rot.axis_angle_from_quat(q)
+            return np.concatenate((axis, (angle / angle_scale)[:, None]), axis=1)
+        if self.kind == "euler":
+            return rot.euler_from_quat(q, self.order) / angle_scale
+        return rot.rpy_from_quat(q) / angle_scale
+
+
+@dataclass
+class TableSpec:
+    """What goes into a table: the channels (in file order), the representation and extras."""
+
+    clip: Clip
+    names: list[str]
+    rep: Representation
+    derivative: bool = False
+    extra: Callable[[Array], list[tuple[str, Array]]] | None = None
+
+    def header(self) -> list[str]:
+        cols = ["t"]
+        for name in self.names:
+            ch = self.clip.channels[name]
+            if ch.kind == "scalar":
+                cols.append(name)
+            elif ch.kind == "vector":
+                cols += [f"{name}.{i}" for i in range(ch.dim)]
+            else:
+                cols += [f"{name}.{s}" for s in self.rep.suffixes()]
+        if self.extra is not None:
+            cols += [c for c, _ in self.extra(np.zeros(0))]
+        if self.derivative:
+            for name in self.names:
+                ch = self.clip.channels[name]
+                if ch.kind == "scalar":
+                    cols.append(f"{name}.d")
+                elif ch.kind == "vector":
+                    cols += [f"{name}.{i}.d" for i in range(ch.dim)]
+                else:
+                    cols += [f"{name}.wx", f"{name}.wy", f"{name}.wz"]
+        return cols
+
+    def chunks(self, times: Iterable[Array]) -> Iterator[Array]:
+        """Blocks ``(m, C)`` of the table, one per block of times, quaternions sign-continuous."""
+        last: dict[str, Array] = {}
+        for t in times:
+            values = self.clip.sample(t, self.names)
+            blocks: list[Array] = [t[:, None]]
+            for name in self.names:
+                ch = self.clip.channels[name]
+                v = values[name]
+                if ch.kind == "rotation":
+                    if name in last:
+                        v = np.concatenate((last[name][None], v))
+                        v = rot.quat_sign_continuous(v)[1:]
+                    else:
+                        v = rot.quat_sign_continuous(v)
+                    if len(v):
+                        last[name] = v[-1]
+                    v = self.rep.convert(v, self.clip.angle_scale)
+                blocks.append(v.reshape(len(t), -1))
+            if self.extra is not None:
+                blocks += [col.reshape(len(t), 1) for _, col in self.extra(t)]
+            if self.derivative:
+                d = self.clip.derivative(t, self.names)
+                blocks += [d[name].reshape(len(t), -1) for name in self.names]
+            yield np.concatenate(blocks, axis=1) if blocks else np.zeros((len(t), 0))
+
+
+def number_formatter(precision: int | None) -> Callable[[float], str]:
+    """``repr`` (shortest round trip) or ``precision`` significant digits."""
+    if precision is None:
+        return float.__repr__
+    spec = f".{precision}g"
+    return lambda x: format(x, spec)
+
+
+def write_delimited(fh: IO[str], header: list[str], blocks: Iterable[Array], sep: str, precision: int | None) -> None:
+    """CSV (``sep=","``) or TSV rows, written block by block."""
+    fmt = number_formatter(precision)
+    fh.write(sep.join(header) + "\n")
+    for block in blocks:
+        if not len(block):
+            continue
+        # + 0.0 turns -0.0 into 0.0
+        cols = [list(map(fmt, col)) for col in (block.T + 0.0).tolist()]
+        fh.write("\n".join(map(sep.join, zip(*cols, strict=True))))
+        fh.write("\n")
+        fh.flush()
+
+
+def write_json(fh: IO[str], header: list[str], blocks: Iterable[Array], precision: int | None) -> None:
+    """One object with an array per column; non-finite numbers (an infinite slope) as null."""
+    fmt = number_formatter(precision)
+    data = [b for b in blocks if len(b)]
+    table = np.concatenate(data) if data else np.zeros((0, len(header)))
+    parts = []
+    for name, col in zip(header, (table.T + 0.0).tolist(), strict=True):
+        items = ",".join(fmt(x) if np.isfinite(x) else "null" for x in col)
+        parts.append(f"{json.dumps(name)}:[{items}]")
+    fh.write("{" + ",".join(parts) + "}\n")
