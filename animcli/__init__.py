@@ -22,8 +22,8 @@ __all__ = [
     "ClipWarning",
     "RotationChannel",
     "ScalarChannel",
+    "__version__",
     "load",
     "loads",
     "rotations",
-    "__version__",
 ]

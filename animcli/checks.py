@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 
 from . import rotations as rot
@@ -62,8 +64,14 @@ def _overshoot(clip: Clip, name: str) -> list[ClipWarning]:
             label = name if v.shape[1] == 1 or ch.kind == "scalar" else f"{name}.{d}"
             cubic = any(m in CUBIC_MODES for m in ch.modes[:-1])
             hint = "; pchip does not overshoot" if cubic else ""
-            out.append(ClipWarning(f"{label} overshoots its keys' range [{lo[d]:g}, {hi[d]:g}]: reaches "
-                                   f"{v[j, d]:.6g} at t={t[j]:.6g}{hint}", clip.source, where=f"channels.{name}"))
+            out.append(
+                ClipWarning(
+                    f"{label} overshoots its keys' range [{lo[d]:g}, {hi[d]:g}]: reaches "
+                    f"{v[j, d]:.6g} at t={t[j]:.6g}{hint}",
+                    clip.source,
+                    where=f"channels.{name}",
+                )
+            )
     return out
 
 
@@ -73,7 +81,7 @@ def _rotation_warnings(clip: Clip, name: str) -> list[ClipWarning]:
     if info is None:
         return out
     written = info.written_quats
-    for (i0, q0), (i1, q1) in zip(written, written[1:]):
+    for (i0, q0), (i1, q1) in itertools.pairwise(written):
         if i1 == i0 + 1 and float(np.dot(q0, q1)) < 0:
             out.append(ClipWarning(f"quaternion key {i1} has the opposite sign of key {i0} (dot < 0); "
                                    + ("it is flipped to take the short way" if info.shortest else

@@ -105,7 +105,7 @@ def matrix_from_quat(q: ArrayLike) -> Array:
         ),
         axis=-1,
     )  # fmt: skip
-    return m.reshape(q.shape[:-1] + (3, 3))
+    return m.reshape((*q.shape[:-1], 3, 3))
 
 
 def nearest_rotation(m: ArrayLike) -> Array:
@@ -162,7 +162,7 @@ def quat_from_matrix(m: ArrayLike) -> Array:
         q[sel, 3] = mm[:, 1, 0] - mm[:, 0, 1]
     q /= np.linalg.norm(q, axis=-1, keepdims=True)
     q[q[:, 0] < 0] *= -1
-    return q.reshape(shape + (4,))
+    return q.reshape((*shape, 4))
 
 
 # --- rotation vector, axis-angle, log/exp ----------------------------------------------------
@@ -255,7 +255,7 @@ def check_euler_order(order: str) -> str:
 
 
 def _elementary(axis: str, angle: Array) -> Array:
-    q = np.zeros(angle.shape + (4,))
+    q = np.zeros((*angle.shape, 4))
     q[..., 0] = np.cos(0.5 * angle)
     q[..., 1 + _AXIS_INDEX[axis]] = np.sin(0.5 * angle)
     return q

@@ -61,7 +61,7 @@ def handles_errors(fn: F) -> F:
         except MemoryError:
             error_line("out of memory (try fewer samples)")
             sys.exit(1)
-        except Exception as exc:  # noqa: BLE001 - the last line of defence: no traceback for users
+        except Exception as exc:
             if debug:
                 traceback.print_exc()
             error_line(f"internal error: {type(exc).__name__}: {exc} (run with --debug and report it)")
@@ -82,7 +82,7 @@ def read_clip(path: str) -> Clip:
     from .. import loader
 
     if path == "-":
-        data = click.get_binary_stream("stdin").read()
+        data = sys.stdin.buffer.read()
         return loader.loads(data, source="<stdin>")
     return loader.load(path)
 
@@ -101,7 +101,7 @@ def check_output_target(output: str | None, inputs: list[str]) -> None:
 def text_output(output: str | None) -> Iterator[IO[str]]:
     """Standard output, or an atomically written file."""
     if output in (None, "-"):
-        yield click.get_text_stream("stdout")
+        yield sys.stdout
         return
     assert output is not None
     with atomic_file(output, "w") as fh:

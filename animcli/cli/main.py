@@ -63,14 +63,30 @@ def _channel_list(clip_channels: list[str], text: str | None) -> list[str]:
 @click.option("--start", type=float, metavar="T", help="First sample time (default: the clip's start).")
 @click.option("--end", type=float, metavar="T", help="Last sample time (default: the clip's end).")
 @click.option("--channels", metavar="A,B", help="Only these channels (columns stay in file order).")
-@click.option("--rotations", "rep", default="quat", metavar="REP", show_default=True,
-              help="quat, matrix, rotvec, axis-angle, euler:ORDER or rpy (angles in the clip's units).")
+@click.option(
+    "--rotations",
+    "rep",
+    default="quat",
+    metavar="REP",
+    show_default=True,
+    help="quat, matrix, rotvec, axis-angle, euler:ORDER or rpy (angles in the clip's units).",
+)
 @click.option("--derivative", is_flag=True, help="Append time derivatives (angular velocity for rotations).")
 @click.option("--format", "fmt", type=click.Choice(["csv", "tsv", "json"]), default="csv", show_default=True)
-@click.option("--precision", type=click.IntRange(1, 17), metavar="DIGITS",
-              help="Significant digits (default: shortest exact round trip).")
-@click.option("--max-samples", type=click.IntRange(1), default=MAX_GRID, show_default=True, metavar="N",
-              help="Refuse --fps/--step grids longer than this (explicit --samples are trusted).")
+@click.option(
+    "--precision",
+    type=click.IntRange(1, 17),
+    metavar="DIGITS",
+    help="Significant digits (default: shortest exact round trip).",
+)
+@click.option(
+    "--max-samples",
+    type=click.IntRange(1),
+    default=MAX_GRID,
+    show_default=True,
+    metavar="N",
+    help="Refuse --fps/--step grids longer than this (explicit --samples are trusted).",
+)
 @handles_errors
 def interpolate(clip: str, output: str | None, fps: float | None, step: float | None, samples: int | None,
                 times: str | None, start: float | None, end: float | None, channels: str | None, rep: str,
@@ -198,7 +214,7 @@ def convert(source: str, target: str, values: tuple[float, ...], radians: bool, 
         rows = [list(values)]
     else:
         rows = []
-        for n, line in enumerate(click.get_text_stream("stdin"), 1):
+        for n, line in enumerate(sys.stdin, 1):
             line = line.replace(",", " ").strip()
             if not line or line.startswith("#"):
                 continue
@@ -210,7 +226,7 @@ def convert(source: str, target: str, values: tuple[float, ...], radians: bool, 
     for note in notes:
         warn(note)
     fmt = number_formatter(precision)
-    stdout = click.get_text_stream("stdout")
+    stdout = sys.stdout
     for row in out:
         stdout.write(" ".join(fmt(float(x) + 0.0) for x in row) + "\n")
 

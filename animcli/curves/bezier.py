@@ -75,8 +75,11 @@ def bezier_handles(
         length = h[i]
         out = options[i].get("out")
         inn = options[i + 1].get("in")
-        a, dv_out = (float(out[0]), np.asarray(out[1], float)) if out is not None else (
-            length / 3, default_slopes[i] * length / 3)
+        a, dv_out = (
+            (float(out[0]), np.asarray(out[1], float))
+            if out is not None
+            else (length / 3, default_slopes[i] * length / 3)
+        )
         b, dv_in = (-float(inn[0]), np.asarray(inn[1], float)) if inn is not None else (
             length / 3, -default_slopes[i + 1] * length / 3)  # fmt: skip
         if a + b > length:

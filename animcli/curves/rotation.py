@@ -44,7 +44,7 @@ class RotationChannel:
         interp: str | Sequence[str] = "slerp",
         extrapolate: str = "constant",
         shortest: bool = True,
-        ease: str | None | Sequence[str | None] = None,
+        ease: str | Sequence[str | None] | None = None,
         order: str = "ZYX",
         euler_keys: ArrayLike | None = None,
         options: Sequence[Mapping[str, Any]] | None = None,
@@ -108,7 +108,7 @@ class RotationChannel:
         width = 3 if rate else 4
         if len(self.times) == 1:
             out = np.zeros((len(flat), 3)) if rate else np.repeat(self.quats, len(flat), axis=0)
-            return out.reshape(t.shape + (width,))
+            return out.reshape((*t.shape, width))
         t0, tn = float(self.times[0]), float(self.times[-1])
         t_in, k, direction = fold(flat, t0, tn, self.extrapolate)
         out = self._inside(t_in, rate)
@@ -118,7 +118,7 @@ class RotationChannel:
             turn = rot.quat_multiply(self.quats[-1], rot.quat_conjugate(self.quats[0]))
             power = rot.quat_from_rotvec(k[:, None] * 2.0 * rot.quat_log(turn))
             out = rot.quat_rotate(power, out) if rate else rot.quat_multiply(power, out)
-        return out.reshape(t.shape + (width,))
+        return out.reshape((*t.shape, width))
 
     def _inside(self, t: Array, rate: bool) -> Array:
         times = self.times
@@ -162,4 +162,4 @@ class RotationChannel:
         return e, de
 
 
-__all__ = ["RotationChannel", "ROTATION_MODES"]
+__all__ = ["ROTATION_MODES", "RotationChannel"]

@@ -20,7 +20,7 @@ TOL = 1e-9
 
 
 def _skew(x: Array) -> Array:
-    s = np.zeros(x.shape[:-1] + (3, 3))
+    s = np.zeros((*x.shape[:-1], 3, 3))
     s[..., 0, 1], s[..., 0, 2] = -x[..., 2], x[..., 1]
     s[..., 1, 0], s[..., 1, 2] = x[..., 2], -x[..., 0]
     s[..., 2, 0], s[..., 2, 1] = -x[..., 1], x[..., 0]
@@ -119,9 +119,7 @@ def _solve_rates(dt: Array, rates: Array, rotvecs: Array) -> tuple[Array, Array]
     to_dot = _rate_to_rotvec_dot(rotvecs)
     to_rate = rotvec_dot_to_rate(rotvecs)
     diag = 4 * (1 / dt[:-1] + 1 / dt[1:])[:, None, None] * np.eye(3)
-    system = BlockTridiagonal(
-        2 * to_rate[1:-1] / dt[1:-1, None, None], diag, 2 * to_dot[1:-1] / dt[1:-1, None, None]
-    )
+    system = BlockTridiagonal(2 * to_rate[1:-1] / dt[1:-1, None, None], diag, 2 * to_dot[1:-1] / dt[1:-1, None, None])
     b0 = 6 * (rotvecs[:-1] * dt[:-1, None] ** -2 + rotvecs[1:] * dt[1:, None] ** -2)
     b0[0] -= 2 / dt[0] * to_rate[0] @ first
     b0[-1] -= 2 / dt[-1] * to_dot[-1] @ rates[-1]

@@ -10,7 +10,6 @@ import os
 import re
 from typing import Any
 
-
 from ..clip import Clip
 from ..errors import ClipError, ClipWarning
 from . import nodes as N
@@ -44,7 +43,7 @@ def loads(text: str | bytes, source: str = "<clip>") -> Clip:
         raise
     except (RecursionError, MemoryError):
         raise ClipError("document too deeply nested or too large", file=source) from None
-    except Exception as exc:  # a bug, but the contract is ClipError only  # noqa: BLE001
+    except Exception as exc:  # a bug, but the contract is ClipError only
         raise ClipError(f"could not read the clip ({type(exc).__name__}: {exc})", file=source) from None
 
 
@@ -121,4 +120,4 @@ def _loads(raw: str | bytes, source: str) -> Clip:
     return clip
 
 
-__all__ = ["load", "loads", "RotationInfo"]
+__all__ = ["RotationInfo", "load", "loads"]

@@ -58,8 +58,11 @@ def parse_channel(
     if "type" in m:
         kind = N.choice(m["type"], ctx, f"{where}.type", ("scalar", "vector", "rotation"), "channel type")
     if kind is None:
-        orientation = any(isinstance(k, yaml.MappingNode) and any(
-            isinstance(kn, yaml.ScalarNode) and kn.value in ROTATION_FORMS for kn, _ in k.value) for k in keys)
+        orientation = any(
+            isinstance(k, yaml.MappingNode)
+            and any(isinstance(kn, yaml.ScalarNode) and kn.value in ROTATION_FORMS for kn, _ in k.value)
+            for k in keys
+        )
         kind = "rotation" if orientation else None
     if kind == "rotation":
         return _rotation_channel(name, m, keys, ctx, where, angle_scale, warnings)
@@ -105,7 +108,12 @@ def _value(node: yaml.Node, ctx: N.Ctx, where: str) -> float | list[float]:
 
 
 def _scalar_channel(
-    name: str, m: dict[str, yaml.Node], keys: list[yaml.Node], ctx: N.Ctx, where: str, kind: str | None,
+    name: str,
+    m: dict[str, yaml.Node],
+    keys: list[yaml.Node],
+    ctx: N.Ctx,
+    where: str,
+    kind: str | None,
     warnings: list[ClipWarning],
 ) -> Channel:
     default_interp = "linear"
@@ -188,8 +196,15 @@ def _handle(node: yaml.Node, ctx: N.Ctx, where: str, width: int, vector: bool, i
 
 
 def _scalar_options(
-    i: int, raw: list[dict[str, yaml.Node]], modes: list[str], channel_opts: dict[str, Any], ctx: N.Ctx, kw: str,
-    width: int, vector: bool, warnings: list[ClipWarning],
+    i: int,
+    raw: list[dict[str, yaml.Node]],
+    modes: list[str],
+    channel_opts: dict[str, Any],
+    ctx: N.Ctx,
+    kw: str,
+    width: int,
+    vector: bool,
+    warnings: list[ClipWarning],
 ) -> dict[str, Any]:
     opts: dict[str, Any] = dict(channel_opts)
     extra = raw[i]
@@ -214,8 +229,15 @@ def _scalar_options(
             opts[f] = _slope(extra[f], ctx, f"{kw}.{f}", width, vector)
         else:
             node = extra[f]
-            warnings.append(ClipWarning(f"'{f}' has no effect here (the segment is {seg_mode or 'outside the keys'})",
-                                        ctx.file, node.start_mark.line + 1, node.start_mark.column + 1, f"{kw}.{f}"))
+            warnings.append(
+                ClipWarning(
+                    f"'{f}' has no effect here (the segment is {seg_mode or 'outside the keys'})",
+                    ctx.file,
+                    node.start_mark.line + 1,
+                    node.start_mark.column + 1,
+                    f"{kw}.{f}",
+                )
+            )
     return opts
 
 
@@ -223,7 +245,12 @@ def _scalar_options(
 
 
 def _rotation_channel(
-    name: str, m: dict[str, yaml.Node], keys: list[yaml.Node], ctx: N.Ctx, where: str, angle_scale: float,
+    name: str,
+    m: dict[str, yaml.Node],
+    keys: list[yaml.Node],
+    ctx: N.Ctx,
+    where: str,
+    angle_scale: float,
     warnings: list[ClipWarning],
 ) -> ParsedChannel:
     for f in ("tension", "continuity", "bias"):
@@ -259,8 +286,11 @@ def _rotation_channel(
         if vn is not None:
             extra["quat"] = vn
         q, euler = _orientation(key, extra, ctx, kw, order, angle_scale, warnings, info, i)
-        mode = N.choice(extra["interp"], ctx, f"{kw}.interp", ROTATION_MODES, "rotation interpolation mode") \
-            if "interp" in extra else interp
+        mode = (
+            N.choice(extra["interp"], ctx, f"{kw}.interp", ROTATION_MODES, "rotation interpolation mode")
+            if "interp" in extra
+            else interp
+        )
         e = N.choice(extra["ease"], ctx, f"{kw}.ease", EASES, "easing") if "ease" in extra else channel_ease
         css = _css(extra["bezier"], ctx, f"{kw}.bezier") if "bezier" in extra else channel_css
         if e == "cubic-bezier" and css is None and i < len(keys) - 1:
@@ -289,8 +319,15 @@ def _mark(node: yaml.Node) -> tuple[int, int]:
 
 
 def _orientation(
-    key: yaml.Node, extra: dict[str, yaml.Node], ctx: N.Ctx, kw: str, channel_order: str, scale: float,
-    warnings: list[ClipWarning], info: RotationInfo, index: int,
+    key: yaml.Node,
+    extra: dict[str, yaml.Node],
+    ctx: N.Ctx,
+    kw: str,
+    channel_order: str,
+    scale: float,
+    warnings: list[ClipWarning],
+    info: RotationInfo,
+    index: int,
 ) -> tuple[np.ndarray, list[float]]:
     """The key's unit quaternion and, when written as Euler angles in the channel's order, those
     angles in radians (NaN otherwise)."""
@@ -298,8 +335,11 @@ def _orientation(
     if "angle" in extra and "axis" not in extra:
         raise ctx.error(extra["angle"], f"{kw}.angle", "'angle' goes with 'axis'")
     if len(forms) != 1:
-        msg = "needs an orientation: one of " + ", ".join(ROTATION_FORMS) if not forms else \
-            f"has more than one orientation ({', '.join(forms)}); keep one"
+        msg = (
+            "needs an orientation: one of " + ", ".join(ROTATION_FORMS)
+            if not forms
+            else f"has more than one orientation ({', '.join(forms)}); keep one"
+        )
         raise ctx.error(key, kw, msg)
     form = forms[0]
     node = extra[form]

@@ -28,7 +28,8 @@ def atomic_file(path: str, mode: str = "w") -> Iterator[IO]:
     except OSError as exc:
         raise OutputError(f"{path}: cannot write: {exc.strerror or exc}") from None
     try:
-        with os.fdopen(fd, mode, **({"newline": "", "encoding": "utf-8"} if "b" not in mode else {})) as fh:
+        stream: IO = os.fdopen(fd, mode) if "b" in mode else os.fdopen(fd, mode, newline="", encoding="utf-8")
+        with stream as fh:
             yield fh
         try:
             mask = os.umask(0)
