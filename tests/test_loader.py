@@ -198,3 +198,12 @@ def test_mutated_clips_raise_only_clip_error(data):
         clip.sample(np.linspace(clip.start, clip.end, 7))
     except animcli.ClipError:
         pass
+
+
+def test_long_way_warning_with_shortest_false():
+    clip = animcli.loads(
+        "channels:\n  r:\n    shortest: false\n    keys:\n      - {t: 0, quat: [1, 0, 0, 0]}\n"
+        "      - {t: 1, axis: [0, 0, 1], angle: 270}\n"
+    )
+    (w,) = clip.warnings
+    assert "long way" in w.message and w.line == 6 and w.where == "channels.r.keys[1]"
