@@ -30,7 +30,7 @@ bench: $(STAMP)
 	$(BIN)/python -m benchmarks
 
 fuzz: $(STAMP)
-	ANIMCLI_FUZZ=long $(BIN)/python -m pytest tests/test_fuzz.py
+	ANIMCLI_FUZZ_EXAMPLES=20000 $(BIN)/python -m pytest tests/test_loader.py -k only_clip_error
 
 clean:
 	rm -rf $(VENV) out .pytest_cache .mypy_cache .ruff_cache

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import textwrap
 
 import numpy as np
@@ -12,6 +13,9 @@ from hypothesis import strategies as st
 
 import animcli
 from animcli import rotations as rot
+
+# make fuzz raises this; make test keeps it short
+FUZZ_EXAMPLES = int(os.environ.get("ANIMCLI_FUZZ_EXAMPLES", "150"))
 
 GOOD = """\
 animcli: 1
@@ -166,7 +170,7 @@ def test_deep_nesting_is_refused():
     assert "nesting" in err.message
 
 
-@settings(max_examples=150, deadline=None)
+@settings(max_examples=FUZZ_EXAMPLES, deadline=None)
 @given(st.one_of(st.text(max_size=300), st.binary(max_size=300)))
 def test_loader_raises_only_clip_error(data):
     try:
@@ -175,7 +179,7 @@ def test_loader_raises_only_clip_error(data):
         pass
 
 
-@settings(max_examples=150, deadline=None)
+@settings(max_examples=FUZZ_EXAMPLES, deadline=None)
 @given(st.data())
 def test_mutated_clips_raise_only_clip_error(data):
     lines = GOOD.splitlines()
