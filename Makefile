@@ -16,7 +16,9 @@ demo: $(STAMP)
 	@mkdir -p out
 	$(BIN)/animcli check examples/arm.yaml
 	$(BIN)/animcli interpolate examples/arm.yaml -o out/arm.csv
-	@echo "demo: samples written to out/arm.csv ($$(wc -l < out/arm.csv) lines)"
+	$(BIN)/animcli plot examples/arm.yaml -o out/arm.png
+	$(BIN)/animcli plot examples/arm.yaml -o out/head-modes.png --channels head --compare slerp,nlerp,squad,spline --velocity --sphere
+	@echo "demo: samples in out/arm.csv ($$(wc -l < out/arm.csv) lines), plots in out/arm.png and out/head-modes.png"
 
 test: $(STAMP)
 	$(BIN)/python -m pytest

@@ -242,3 +242,13 @@ def test_debug_shows_traceback(tmp_path):
     p.write_text("channels: {x: {keys: [[1, 0], [0, 1]]}}")
     r = animcli_process("interpolate", str(p), "--debug")
     assert r.returncode == 1 and "Traceback" in r.stderr
+
+
+def test_interpolate_does_not_import_matplotlib(clip_file):
+    code = (
+        "import sys; from animcli.cli.main import main\n"
+        "try:\n    main(['interpolate', sys.argv[1], '--samples', '2'])\nexcept SystemExit:\n    pass\n"
+        "assert 'matplotlib' not in sys.modules and 'imageio' not in sys.modules, 'heavy import'\n"
+    )
+    p = subprocess.run([sys.executable, "-c", code, str(clip_file)], capture_output=True, text=True, timeout=60)
+    assert p.returncode == 0, p.stderr

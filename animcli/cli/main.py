@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import os
 import sys
 
 import click
@@ -249,3 +250,101 @@ def main(argv: list[str] | None = None) -> None:
     except click.ClickException as exc:
         click.echo(f"animcli: error: {exc.format_message()}", err=True)
         sys.exit(exc.exit_code)
+
+
+def _parse_size(text: str | None, option: str = "--size") -> tuple[int, int] | None:
+    if text is None:
+        return None
+    try:
+        w, h = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise click.BadParameter(f"expected WIDTHxHEIGHT in pixels, like 800x600, found {text!r}",
+                                 param_hint=option) from None  # fmt: skip
+    if not (16 <= w <= 8000 and 16 <= h <= 8000):
+        raise click.BadParameter("each side must be 16 to 8000 pixels", param_hint=option)
+    return w, h
+
+
+@cli.command()
+@click.argument("source", metavar="CLIP|SAMPLES.csv|-")
+@click.option(
+    "-o", "--output", required=True, metavar="OUT.{png,svg,pdf}", help="The picture (format from the extension)."
+)
+@click.option("--channels", metavar="A,B", help="Only these channels.")
+@click.option(
+    "--rotations",
+    "rep",
+    default="quat",
+    show_default=True,
+    metavar="REP",
+    help="How rotation channels are shown: quat, matrix, rotvec, axis-angle, euler:ORDER, rpy.",
+)
+@click.option("--compare", metavar="MODE,MODE,...", help="Overlay the same keys interpolated by several modes.")
+@click.option("--velocity", is_flag=True, help="Add speed panels (|angular velocity| for rotations).")
+@click.option("--sphere", is_flag=True, help="Draw each rotation's path of R·x on the unit sphere.")
+@click.option("--size", metavar="WxH", help="Picture size in pixels (default 1000 wide, 190 per panel).")
+@handles_errors
+def plot(source: str, output: str, channels: str | None, rep: str, compare: str | None, velocity: bool,
+         sphere: bool, size: str | None) -> None:  # fmt: skip
+    """Plot channels over time, with the keys marked, from a clip or a sample table.
+
+    \b
+    Examples:
+      animcli plot arm.yaml -o arm.png
+      animcli plot arm.yaml -o head.svg --channels head --rotations euler:ZYX --velocity
+      animcli plot tumble.yaml -o modes.png --compare slerp,nlerp,squad,spline --velocity --sphere
+      animcli interpolate arm.yaml | animcli plot - -o curves.pdf
+
+    Each channel gets a panel; key markers show the mode of the segment leaving each key and
+    the extrapolated part of a curve is dashed. --compare shows why slerp beats lerp (constant
+    speed) and why squad and spline beat slerp (no jumps in angular velocity at the keys).
+    """
+    from ..output.plot import draw, plot_format
+    from ..output.plot_data import check_compare_modes, from_clip, from_table, table_channels
+    from ..output.samples_table import looks_like_table, parse_table
+    from ..output.table import Representation
+
+    try:
+        plot_format(output)
+    except ValueError as exc:
+        raise click.BadParameter(str(exc), param_hint="-o") from None
+    pixels = _parse_size(size)
+    try:
+        representation = Representation.parse(rep)
+    except ValueError as exc:
+        raise click.BadParameter(str(exc), param_hint="--rotations") from None
+    modes = [m.strip() for m in compare.split(",") if m.strip()] if compare else None
+    if modes:
+        try:
+            check_compare_modes(modes)
+        except ValueError as exc:
+            raise click.BadParameter(str(exc), param_hint="--compare") from None
+    check_output_target(output, [source])
+    raw, name = _read_source(source)
+    text = raw.decode("utf-8-sig", errors="replace")
+    if name.lower().endswith((".csv", ".tsv")) or looks_like_table(text):
+        if velocity or sphere or modes:
+            raise click.UsageError("--velocity, --sphere and --compare need a clip, not a sample table")
+        header, table = parse_table(text, name)
+        names = _channel_list(table_channels(header), channels) if channels else None
+        data = from_table(os.path.splitext(os.path.basename(name))[0], header, table, names)
+    else:
+        from .. import loader
+
+        clip = loader.loads(raw, source=name)
+        names = _channel_list(list(clip.channels), channels)
+        data = from_clip(clip, names, representation, velocity, sphere, modes)
+    draw(data, output, pixels)
+    click.echo(f"animcli: wrote {output}", err=True)
+
+
+def _read_source(path: str) -> tuple[bytes, str]:
+    if path == "-":
+        return sys.stdin.buffer.read(), "<stdin>"
+    try:
+        with open(path, "rb") as fh:
+            return fh.read(), path
+    except FileNotFoundError:
+        raise Failure(f"{path}: no such file") from None
+    except OSError as exc:
+        raise Failure(f"{path}: cannot read: {exc.strerror or exc}") from None

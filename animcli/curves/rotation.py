@@ -79,6 +79,7 @@ class RotationChannel:
         self.eases = eases
         opts = list(options) if options else [{} for _ in range(k)]
         ek = None if euler_keys is None else np.asarray(euler_keys, dtype=np.float64)
+        self.shortest, self.euler_keys, self.options = shortest, ek, opts
         self._impl: dict[str, Mode] = {}
         self._codes = np.zeros(max(k - 1, 0), dtype=np.intp)
         if k > 1:
@@ -91,6 +92,11 @@ class RotationChannel:
         self._ease_codes = np.array([-1 if e is None else self._ease_names.index(e) for e in eases[:-1]], dtype=np.intp)
         self._css = np.array([tuple(opts[j].get("bezier", (0.25, 0.1, 0.25, 1.0))) for j in range(max(k - 1, 0))],
                              dtype=np.float64).reshape(-1, 4)  # fmt: skip
+
+    def with_mode(self, interp: str) -> RotationChannel:
+        """The same keys, easing and extrapolation, interpolated by another mode."""
+        return RotationChannel(self.times, self.quats, interp, self.extrapolate, self.shortest, self.eases,
+                               self.order, self.euler_keys, self.options)  # fmt: skip
 
     # -- evaluation -------------------------------------------------------------------------
 

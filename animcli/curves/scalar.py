@@ -150,6 +150,11 @@ class ScalarChannel:
                 s_in[i + 1] = mi[i + 1]
         return s_in, s_out
 
+    def with_mode(self, interp: str) -> ScalarChannel:
+        """The same keys, per-key options and extrapolation, interpolated by another mode."""
+        values = self.values if self.vector else self.values[:, 0]
+        return ScalarChannel(self.times, values, interp, self.extrapolate, self.options)
+
     # -- evaluation -------------------------------------------------------------------------
 
     def sample(self, t: ArrayLike, derivative: bool = False) -> Array:

@@ -1,0 +1,191 @@
+"""Drawing ``PlotData`` with matplotlib (imported here only, on the Agg canvas).
+
+``draw(data, path, size)`` writes a PNG, SVG or PDF atomically and returns what it drew: each
+curve's arrays, colour and the pixel positions of its points in the saved image, so tests can
+check the picture against the data.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .atomic import atomic_file
+from .plot_data import PlotData
+
+FORMATS = ("png", "svg", "pdf")
+DPI = 100
+PALETTE = ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf", "#7f7f7f"]
+COMPONENT_STYLES = ["-", "--", ":", "-."]
+MODE_MARKERS = {"step": "s", "linear": "o", "slerp": "o", "nlerp": "v", "lerp": "v", "catmull-rom": "D",
+                "natural": "^", "pchip": "P", "akima": "X", "hermite": "h", "bezier": "*", "tcb": "p",
+                "squad": "D", "spline": "^", "expmap": "<", "euler": ">", "axis-angle": "d"}  # fmt: skip
+
+
+@dataclass
+class Drawn:
+    """One drawn curve: data, colour (hex) and pixel positions ``(M, 2)`` (x right, y down)."""
+
+    t: NDArray[np.float64]
+    y: NDArray[np.float64]
+    color: str
+    pixels: NDArray[np.float64]
+
+
+@dataclass
+class PlotResult:
+    size: tuple[int, int]
+    curves: dict[str, Drawn] = field(default_factory=dict)
+    lines: dict[str, object] = field(default_factory=dict, repr=False)  # the Line2D of each curve
+
+
+def plot_format(path: str) -> str:
+    """The output format from the extension; ``ValueError`` for any other."""
+    ext = os.path.splitext(path)[1].lower().lstrip(".")
+    if ext not in FORMATS:
+        raise ValueError(f"cannot tell the plot format from {path!r}: use .png, .svg or .pdf")
+    return ext
+
+
+def default_size(data: PlotData) -> tuple[int, int]:
+    rows = max(1, len(data.panels))
+    height = 170 + 190 * rows + (380 if data.spheres else 0)
+    return 1000, min(height, 4000)
+
+
+def draw(data: PlotData, path: str, size: tuple[int, int] | None = None) -> PlotResult:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fmt = plot_format(path)
+    width, height = size or default_size(data)
+    with plt.rc_context({"font.size": 10, "axes.titlesize": 11, "legend.fontsize": 8, "svg.fonttype": "none",
+                         "axes.spines.top": False, "axes.spines.right": False}):  # fmt: skip
+        fig = plt.figure(figsize=(width / DPI, height / DPI), dpi=DPI, layout="constrained")
+        try:
+            result = _draw(fig, data, width, height)
+            fig.canvas.draw()
+            _record_pixels(fig, result, height)
+            with atomic_file(path, "wb") as fh:
+                fig.savefig(fh, format=fmt, dpi=DPI)
+        finally:
+            plt.close(fig)
+    return result
+
+
+def _draw(fig, data: PlotData, width: int, height: int) -> PlotResult:  # type: ignore[no-untyped-def]
+    result = PlotResult((width, height))
+    fig.suptitle(data.title or "animcli", fontsize=13)
+    n_sphere = len(data.spheres)
+    if n_sphere:
+        top, bottom = fig.subfigures(2, 1, height_ratios=[max(1, len(data.panels)) * 190, 380])
+    else:
+        top, bottom = fig, None
+    if data.panels:
+        axes = top.subplots(len(data.panels), 1, sharex=True, squeeze=False)[:, 0]
+        modes = _modes(data)
+        for ax, panel in zip(axes, data.panels, strict=True):
+            _draw_panel(ax, panel, modes, result)
+        axes[-1].set_xlabel("time (s)")
+    if bottom is not None:
+        saxes = bottom.subplots(1, n_sphere, subplot_kw={"projection": "3d"}, squeeze=False)[0]
+        for ax, (name, paths) in zip(saxes, data.spheres.items(), strict=True):
+            _draw_sphere(ax, name, paths, _modes(data), result)
+    return result
+
+
+def _modes(data: PlotData) -> list[str]:
+    """The compared modes in a stable order (their colours)."""
+    found = {c.group for p in data.panels for c in p.curves if c.group}
+    found |= {s.group for paths in data.spheres.values() for s in paths if s.group}
+    return sorted(found)
+
+
+def _draw_panel(ax, panel, modes: list[str], result: PlotResult) -> None:  # type: ignore[no-untyped-def]
+    ax.set_title(panel.title, loc="left")
+    ax.set_ylabel(panel.ylabel)
+    ax.grid(True, alpha=0.25)
+    for k, curve in enumerate(panel.curves):
+        if curve.group:
+            color = PALETTE[modes.index(curve.group) % len(PALETTE)]
+            style = COMPONENT_STYLES[curve.component % len(COMPONENT_STYLES)]
+        else:
+            color = PALETTE[k % len(PALETTE)]
+            style = "-"
+        if curve.inside is not None and not np.all(curve.inside):
+            # the extrapolated part, dashed, without a legend entry
+            edge = np.convolve(curve.inside.astype(float), [1, 1, 1], mode="same") > 0
+            outside = np.where(edge | ~curve.inside, curve.y, np.nan)
+            ax.plot(curve.t, outside, "--", color=color, lw=1.2, alpha=0.8)
+            y = np.where(curve.inside, curve.y, np.nan)
+        else:
+            y = curve.y
+        (line,) = ax.plot(curve.t, y, style, color=color, lw=1.6, label=curve.label)
+        line.set_gid(f"curve-{curve.label}")
+        result.curves[curve.label] = Drawn(curve.t, curve.y, color, np.empty((0, 2)))
+        result.lines[curve.label] = line
+    if panel.keys is not None:
+        keys = panel.keys
+        shown: set[str] = set()
+        for c in range(keys.y.shape[1]):
+            for i, mode in enumerate(keys.modes):
+                label = f"key ({mode})" if mode not in shown else None
+                shown.add(mode)
+                ax.plot(keys.t[i], keys.y[i, c], MODE_MARKERS.get(mode, "o"), color="black", ms=5, mfc="white",
+                        mew=1.2, label=label, zorder=5)  # fmt: skip
+    handles, labels = ax.get_legend_handles_labels()
+    if any(c.group for c in panel.curves):
+        handles, labels = _comparison_legend(ax, panel, modes, handles, labels)
+    if len(handles) > 1:
+        ax.legend(handles, labels, loc="upper left", bbox_to_anchor=(1.0, 1.0), frameon=False)
+
+
+def _comparison_legend(ax, panel, modes, handles, labels):  # type: ignore[no-untyped-def]
+    """One entry per mode (colour) and per component (line style), not one per curve."""
+    from matplotlib.lines import Line2D
+
+    out_h, out_l = [], []
+    for mode in [m for m in modes if any(c.group == m for c in panel.curves)]:
+        out_h.append(Line2D([], [], color=PALETTE[modes.index(mode) % len(PALETTE)], lw=2))
+        out_l.append(mode)
+    components = sorted({c.component for c in panel.curves})
+    if len(components) > 1:
+        for c in components:
+            name = next(cv.label.split(" [")[0] for cv in panel.curves if cv.component == c)
+            out_h.append(Line2D([], [], color="#555555", ls=COMPONENT_STYLES[c % len(COMPONENT_STYLES)]))
+            out_l.append(name)
+    keep = [(h, lab) for h, lab in zip(handles, labels, strict=True) if lab.startswith("key (")]
+    return out_h + [h for h, _ in keep], out_l + [lab for _, lab in keep]
+
+
+def _draw_sphere(ax, name: str, paths, modes: list[str], result: PlotResult) -> None:  # type: ignore[no-untyped-def]
+    u, v = np.meshgrid(np.linspace(0, 2 * np.pi, 25), np.linspace(0, np.pi, 13))
+    ax.plot_wireframe(np.cos(u) * np.sin(v), np.sin(u) * np.sin(v), np.cos(v), color="#cccccc", lw=0.4)
+    for k, path in enumerate(paths):
+        color = PALETTE[(modes.index(path.group) if path.group else k) % len(PALETTE)]
+        p = path.points
+        ax.plot(p[:, 0], p[:, 1], p[:, 2], color=color, lw=1.8, label=path.label)
+        ax.scatter(path.keys[:, 0], path.keys[:, 1], path.keys[:, 2], color="black", s=14, depthshade=False)
+        result.curves[f"sphere {path.label}"] = Drawn(np.arange(len(p), dtype=float), p, color, np.empty((0, 2)))
+    ax.set_title(f"{name}: path of R·x̂", fontsize=10)
+    ax.set_box_aspect((1, 1, 1))
+    for setter in (ax.set_xlim, ax.set_ylim, ax.set_zlim):
+        setter(-1, 1)
+    ax.set_xticks([-1, 0, 1])
+    ax.set_yticks([-1, 0, 1])
+    ax.set_zticks([-1, 0, 1])
+    if len(paths) > 1:
+        ax.legend(loc="upper left", fontsize=7, frameon=False)
+
+
+def _record_pixels(fig, result: PlotResult, height: int) -> None:  # type: ignore[no-untyped-def]
+    for label, line in result.lines.items():
+        drawn = result.curves[label]
+        xy = line.axes.transData.transform(np.column_stack((drawn.t, drawn.y)))  # type: ignore[attr-defined]
+        drawn.pixels = np.column_stack((xy[:, 0], height - xy[:, 1]))
+    result.lines.clear()

@@ -1,0 +1,191 @@
+"""What a plot shows, as plain arrays: panels of curves and key markers, built from a clip or
+from a sample table. Drawing is ``plot.py``'s job; this module never imports matplotlib."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .. import rotations as rot
+from ..clip import Clip
+from ..curves.rotation import RotationChannel
+from ..curves.rotation_modes import ROTATION_MODES
+from ..curves.scalar import SCALAR_MODES, ScalarChannel
+from ..errors import ClipError
+from .table import Representation
+
+Array = NDArray[np.float64]
+SAMPLES = 600
+REFERENCE = np.array([1.0, 0.0, 0.0])  # the vector whose rotated path --sphere draws
+
+
+@dataclass
+class Curve:
+    """One plotted line: ``label`` is unique in the plot, ``y`` has the shape of ``t``.
+    ``inside`` marks the samples within the channel's keys (the rest is extrapolated)."""
+
+    label: str
+    t: Array
+    y: Array
+    inside: NDArray[np.bool_] | None = None
+    group: str = ""  # the mode in a comparison, for colour
+    component: int = 0
+
+
+@dataclass
+class Keys:
+    """Key markers: times, values ``(K, C)`` per component and the mode leaving each key."""
+
+    t: Array
+    y: Array
+    modes: list[str]
+
+
+@dataclass
+class Panel:
+    title: str
+    ylabel: str
+    curves: list[Curve] = field(default_factory=list)
+    keys: Keys | None = None
+
+
+@dataclass
+class SpherePath:
+    """The path of ``R(t)·REFERENCE`` on the unit sphere for one channel (and mode)."""
+
+    label: str
+    points: Array  # (M, 3)
+    keys: Array  # (K, 3)
+    group: str = ""
+
+
+@dataclass
+class PlotData:
+    title: str
+    panels: list[Panel]
+    spheres: dict[str, list[SpherePath]] = field(default_factory=dict)
+
+
+def _sample_times(clip: Clip) -> Array:
+    first = min(float(c.key_times[0]) for c in clip.channels.values())
+    last = max(float(c.key_times[-1]) for c in clip.channels.values())
+    lo, hi = min(clip.start, first), max(clip.end, last)
+    if hi <= lo:
+        hi = lo + 1.0
+    t = np.linspace(lo, hi, SAMPLES)
+    keys = np.concatenate([c.key_times for c in clip.channels.values()])
+    return np.unique(np.concatenate((t, keys[(keys >= lo) & (keys <= hi)])))
+
+
+def _labels(name: str, clip: Clip, rep: Representation) -> list[str]:
+    ch = clip.channels[name]
+    if ch.kind == "scalar":
+        return [name]
+    if ch.kind == "vector":
+        return [f"{name}.{i}" for i in range(ch.dim)]
+    return [f"{name}.{s}" for s in rep.suffixes()]
+
+
+def _unit_label(clip: Clip, rep: Representation) -> str:
+    if rep.kind in ("quat", "matrix"):
+        return "component"
+    return f"angle ({clip.units})" if rep.kind in ("euler", "rpy") else f"({clip.units})"
+
+
+def from_clip(
+    clip: Clip, names: list[str], rep: Representation, velocity: bool = False, sphere: bool = False,
+    compare: list[str] | None = None,
+) -> PlotData:  # fmt: skip
+    """Panels for ``names`` (in file order): values, then speeds with ``velocity``; sphere paths."""
+    t = _sample_times(clip)
+    panels: list[Panel] = []
+    speed_panels: list[Panel] = []
+    spheres: dict[str, list[SpherePath]] = {}
+    for name in names:
+        ch = clip.channels[name]
+        labels = _labels(name, clip, rep)
+        variants = _variants(ch.curve, compare)
+        unit = _unit_label(clip, rep) if ch.kind == "rotation" else "value"
+        panel = Panel(name, unit)
+        speed = Panel(f"{name}: angular speed" if ch.kind == "rotation" else f"{name}: rate of change",
+                      f"{clip.units}/s" if ch.kind == "rotation" else "value/s")  # fmt: skip
+        inside = (t >= ch.key_times[0]) & (t <= ch.key_times[-1])
+        for mode, curve in variants:
+            suffix = f" [{mode}]" if compare else ""
+            values = _values(curve, t, rep, clip)
+            for c, label in enumerate(labels):
+                panel.curves.append(Curve(label + suffix, t, values[:, c], None if compare else inside, mode, c))
+            if velocity:
+                if isinstance(curve, RotationChannel):
+                    w = np.linalg.norm(curve.angular_velocity(t), axis=1) / clip.angle_scale
+                    speed.curves.append(Curve(f"|ω| {name}{suffix}", t, w, None if compare else inside, mode))
+                else:
+                    d = curve.sample(t, derivative=True).reshape(len(t), -1)
+                    for c, label in enumerate(labels):
+                        speed.curves.append(Curve(f"d{label}/dt{suffix}", t, d[:, c], None if compare else inside,
+                                                  mode, c))  # fmt: skip
+            if sphere and isinstance(curve, RotationChannel):
+                pts = rot.quat_rotate(curve.sample(t), REFERENCE)
+                kp = rot.quat_rotate(curve.quats, REFERENCE)
+                spheres.setdefault(name, []).append(SpherePath(f"{name}{suffix}", pts, kp, mode))
+        key_values = _values(ch.curve, ch.key_times, rep, clip)
+        panel.keys = Keys(ch.key_times, key_values, ch.modes)
+        panels.append(panel)
+        if velocity:
+            speed_panels.append(speed)
+    return PlotData(clip.name, panels + speed_panels, spheres)
+
+
+def _values(curve: ScalarChannel | RotationChannel, t: Array, rep: Representation, clip: Clip) -> Array:
+    if isinstance(curve, RotationChannel):
+        q = rot.quat_sign_continuous(curve.sample(t))
+        return rep.convert(q, clip.angle_scale)
+    return curve.sample(t).reshape(len(t), -1)
+
+
+def _variants(
+    curve: ScalarChannel | RotationChannel, compare: list[str] | None
+) -> list[tuple[str, ScalarChannel | RotationChannel]]:
+    if not compare:
+        return [("", curve)]
+    valid = ROTATION_MODES if isinstance(curve, RotationChannel) else SCALAR_MODES
+    return [(m, curve.with_mode(m)) for m in compare if m in valid]
+
+
+def check_compare_modes(modes: list[str]) -> None:
+    """``ValueError`` for a name that is no scalar or rotation mode."""
+    for m in modes:
+        if m not in ROTATION_MODES and m not in SCALAR_MODES:
+            raise ValueError(f"unknown mode {m!r} in --compare")
+
+
+# --- from a sample table ------------------------------------------------------------------
+
+
+def from_table(title: str, header: list[str], data: Array, names: list[str] | None) -> PlotData:
+    """Panels from CSV columns: ``t`` is time; columns ``NAME`` or ``NAME.part`` go to panel ``NAME``,
+    derivative columns (``*.d``, ``*.wx|wy|wz``) to their own panel."""
+    if "t" not in header:
+        raise ClipError("no 't' column: expected a table as 'animcli interpolate' writes it", file=title)
+    t = data[:, header.index("t")]
+    groups: dict[str, list[int]] = {}
+    for j, col in enumerate(header):
+        if col == "t":
+            continue
+        base, _, part = col.partition(".")
+        is_rate = part.endswith(".d") or part == "d" or part in ("wx", "wy", "wz")
+        groups.setdefault(f"{base}: rate" if is_rate else base, []).append(j)
+    wanted = list(groups) if not names else [g for g in groups if g.split(":")[0] in names]
+    panels = []
+    for g in wanted:
+        p = Panel(g, "value")
+        for c, j in enumerate(groups[g]):
+            p.curves.append(Curve(header[j], t, data[:, j], None, "", c))
+        panels.append(p)
+    return PlotData(title, panels)
+
+
+def table_channels(header: list[str]) -> list[str]:
+    return list(dict.fromkeys(c.partition(".")[0] for c in header if c != "t"))
