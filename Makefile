@@ -18,7 +18,11 @@ demo: $(STAMP)
 	$(BIN)/animcli interpolate examples/arm.yaml -o out/arm.csv
 	$(BIN)/animcli plot examples/arm.yaml -o out/arm.png
 	$(BIN)/animcli plot examples/arm.yaml -o out/head-modes.png --channels head --compare slerp,nlerp,squad,spline --velocity --sphere
-	@echo "demo: samples in out/arm.csv ($$(wc -l < out/arm.csv) lines), plots in out/arm.png and out/head-modes.png"
+	$(BIN)/animcli render examples/arm.yaml -o out/arm.gif
+	$(BIN)/animcli render examples/robot.yaml -o out/robot.gif
+	$(BIN)/animcli render examples/tumble.yaml -o out/tumble.gif
+	@echo "demo: samples in out/arm.csv ($$(wc -l < out/arm.csv) lines); plots out/arm.png, out/head-modes.png;"
+	@echo "      animations out/arm.gif, out/robot.gif, out/tumble.gif"
 
 test: $(STAMP)
 	$(BIN)/python -m pytest

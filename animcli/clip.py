@@ -11,6 +11,7 @@ from numpy.typing import ArrayLike, NDArray
 from .curves.rotation import RotationChannel
 from .curves.scalar import ScalarChannel
 from .errors import ClipWarning
+from .skeleton import Skeleton
 
 Array = NDArray[np.float64]
 
@@ -44,7 +45,7 @@ class Clip:
     end: float = 0.0
     source: str = "<clip>"
     warnings: list[ClipWarning] = field(default_factory=list)
-    skeleton: Any = None
+    skeleton: Skeleton | None = None
     render: dict[str, Any] = field(default_factory=dict)
     rotation_info: dict[str, Any] = field(default_factory=dict)
 

@@ -30,13 +30,15 @@ skeleton:
   body:
     translate: [x, y]
     rotate: theta1
-    draw: [[-1, 0], [1, 0], [1, 7], [-1, 7], [-1, 0]]
+    draw: [[-2.5, 0], [2.5, 0], [2.5, 7], [-2.5, 7], [-2.5, 0]]
     color: "#3366cc"
     children:
-      head: {translate: [0, 7], draw: {circle: 1.5}}
+      head: {translate: [0, 7], draw: {circle: 1.5}, color: "#cc6633"}
       uarm:
         translate: [2.5, 5.5]
         rotate: theta2
         draw: [[0, 0], [0, -3.5]]
+        color: "#2ca02c"
         children:
           larm: {translate: [0, -3.5], rotate: theta3, draw: [[0, 0], [0, -3]]}
+render: {size: [480, 480], trail: larm}

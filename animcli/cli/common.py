@@ -116,3 +116,20 @@ def parse_csv_floats(text: str, option: str) -> list[float]:
     if not values:
         raise click.BadParameter("expected at least one number", param_hint=option)
     return values
+
+
+def time_range_options(noun: str) -> Callable[[F], F]:
+    """``--start`` and ``--end``, shared by the commands that sample time."""
+
+    def decorate(fn: F) -> F:
+        fn = click.option("--end", type=float, metavar="T", help=f"Last {noun} time (default: the clip's end).")(fn)
+        return click.option("--start", type=float, metavar="T", help=f"First {noun} time (default: the clip's start).")(
+            fn
+        )
+
+    return decorate
+
+
+def max_option(name: str, default: int, help_text: str) -> Callable[[F], F]:
+    """A ``--max-...`` limit on how much output a command may produce."""
+    return click.option(name, type=click.IntRange(1), default=default, show_default=True, metavar="N", help=help_text)

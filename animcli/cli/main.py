@@ -15,9 +15,11 @@ from .common import (
     Failure,
     check_output_target,
     handles_errors,
+    max_option,
     parse_csv_floats,
     read_clip,
     text_output,
+    time_range_options,
     warn,
 )
 
@@ -61,8 +63,7 @@ def _channel_list(clip_channels: list[str], text: str | None) -> list[str]:
 @click.option("--step", type=float, metavar="DT", help="Seconds between samples.")
 @click.option("--samples", type=int, metavar="N", help="N evenly spaced samples, both ends included.")
 @click.option("--times", metavar="T1,T2,...", help="Exactly these sample times.")
-@click.option("--start", type=float, metavar="T", help="First sample time (default: the clip's start).")
-@click.option("--end", type=float, metavar="T", help="Last sample time (default: the clip's end).")
+@time_range_options("sample")
 @click.option("--channels", metavar="A,B", help="Only these channels (columns stay in file order).")
 @click.option(
     "--rotations",
@@ -72,6 +73,7 @@ def _channel_list(clip_channels: list[str], text: str | None) -> list[str]:
     show_default=True,
     help="quat, matrix, rotvec, axis-angle, euler:ORDER or rpy (angles in the clip's units).",
 )
+@click.option("--joints", is_flag=True, help="Append each skeleton joint's world origin (JOINT.px, .py, .pz).")
 @click.option("--derivative", is_flag=True, help="Append time derivatives (angular velocity for rotations).")
 @click.option("--format", "fmt", type=click.Choice(["csv", "tsv", "json"]), default="csv", show_default=True)
 @click.option(
@@ -80,18 +82,11 @@ def _channel_list(clip_channels: list[str], text: str | None) -> list[str]:
     metavar="DIGITS",
     help="Significant digits (default: shortest exact round trip).",
 )
-@click.option(
-    "--max-samples",
-    type=click.IntRange(1),
-    default=MAX_GRID,
-    show_default=True,
-    metavar="N",
-    help="Refuse --fps/--step grids longer than this (explicit --samples are trusted).",
-)
+@max_option("--max-samples", MAX_GRID, "Refuse --fps/--step grids longer than this (explicit --samples are trusted).")
 @handles_errors
 def interpolate(clip: str, output: str | None, fps: float | None, step: float | None, samples: int | None,
                 times: str | None, start: float | None, end: float | None, channels: str | None, rep: str,
-                derivative: bool, fmt: str, precision: int | None, max_samples: int) -> None:  # fmt: skip
+                joints: bool, derivative: bool, fmt: str, precision: int | None, max_samples: int) -> None:  # fmt: skip
     """Sample a clip's channels to CSV, TSV or JSON.
 
     \b
@@ -147,7 +142,17 @@ def interpolate(clip: str, output: str | None, fps: float | None, step: float | 
         if len(grid) > max_samples:
             raise Failure(f"{len(grid):,} samples from {t0:g} s to {t1:g} s; that is more than --max-samples "
                           f"{max_samples:,} (raise it, or give --samples N)")  # fmt: skip
-    spec = TableSpec(loaded, names, representation, derivative)
+    extra = None
+    if joints:
+        if loaded.skeleton is None:
+            raise Failure(f"{loaded.source}: --joints needs a skeleton, and this clip has none")
+        from functools import partial
+
+        from ..skeleton import joint_columns
+
+        extra = partial(joint_columns, loaded, loaded.skeleton)
+
+    spec = TableSpec(loaded, names, representation, derivative, extra)
     header = spec.header()
     chunk = 8192
     blocks = spec.chunks(grid.chunk(a, min(a + chunk, len(grid))) for a in range(0, len(grid), chunk))
@@ -348,3 +353,81 @@ def _read_source(path: str) -> tuple[bytes, str]:
         raise Failure(f"{path}: no such file") from None
     except OSError as exc:
         raise Failure(f"{path}: cannot read: {exc.strerror or exc}") from None
+
+
+MAX_FRAMES = 20_000
+
+
+@cli.command()
+@click.argument("clip", metavar="CLIP")
+@click.option("-o", "--output", required=True, metavar="OUT.gif|DIR/", help="A GIF, or a folder of PNG frames.")
+@click.option("--fps", type=float, help="Frames per second (default: render.fps, else the clip's fps).")
+@click.option("--size", metavar="WxH", help="Frame size in pixels (default 480x480 or render.size).")
+@time_range_options("frame")
+@click.option("--camera", metavar="AZ,EL", help="3D camera azimuth and elevation in degrees (default -60,30).")
+@max_option("--max-frames", MAX_FRAMES, "Refuse animations longer than this.")
+@handles_errors
+def render(clip: str, output: str, fps: float | None, size: str | None, start: float | None, end: float | None,
+           camera: str | None, max_frames: int) -> None:  # fmt: skip
+    """Animate the clip's skeleton (or its rotation channels as boxes) to a GIF or PNG frames.
+
+    \b
+    Examples:
+      animcli render arm.yaml -o arm.gif
+      animcli render arm.yaml -o frames/ --fps 24 --size 640x480
+      animcli render robot.yaml -o robot.gif --camera 30,20
+      animcli render tumble.yaml -o tumble.gif --start 0 --end 2
+
+    The view is fitted once to the whole motion, so the figure never leaves the frame. 3D
+    skeletons use an orthographic camera (render.projection: perspective for perspective) with
+    z up; a clip with rotation channels and no skeleton shows one box per channel.
+    """
+    from ..output.render import write_gif, write_png_folder
+    from ..output.scene import Settings, build_scene
+    from ..timegrid import TimeGrid
+
+    is_gif = output.lower().endswith(".gif")
+    is_dir = output.endswith(("/", os.sep)) or os.path.isdir(output)
+    if not (is_gif or is_dir):
+        raise click.BadParameter("name a .gif file or a folder ending in /", param_hint="-o")
+    if fps is not None and not (fps > 0 and math.isfinite(fps)):
+        raise click.BadParameter("must be a positive number", param_hint="--fps")
+    pixels = _parse_size(size)
+    cam = None
+    if camera is not None:
+        cam_values = parse_csv_floats(camera, "--camera")
+        if len(cam_values) != 2:
+            raise click.BadParameter("expected AZ,EL in degrees", param_hint="--camera")
+        cam = (cam_values[0], cam_values[1])
+    check_output_target(output, [clip])
+    loaded = read_clip(clip)
+    if loaded.skeleton is None and not any(c.kind == "rotation" for c in loaded.channels.values()):
+        raise Failure(f"{loaded.source}: nothing to render: the clip has no skeleton and no rotation channels")
+    rate = fps or loaded.render.get("fps") or loaded.fps
+    t0 = loaded.start if start is None else start
+    t1 = loaded.end if end is None else end
+    if t1 < t0:
+        raise click.UsageError(f"--end ({t1:g}) is before --start ({t0:g})")
+    grid = TimeGrid(t0, t1, step=1.0 / rate)
+    if len(grid) > max_frames:
+        raise Failure(f"{len(grid):,} frames is more than --max-frames {max_frames:,}")
+    settings = Settings.from_clip(loaded, size=pixels, camera=cam)
+    scene = build_scene(loaded, grid.all(), settings)
+    progress = _progress_bar() if sys.stderr.isatty() else None
+    if is_gif:
+        write_gif(scene, output, rate, progress)
+    else:
+        write_png_folder(scene, output, progress)
+    if progress:
+        sys.stderr.write("\n")
+    click.echo(f"animcli: wrote {output} ({len(grid)} frames, {settings.size[0]}x{settings.size[1]})", err=True)
+
+
+def _progress_bar():  # type: ignore[no-untyped-def]
+    def show(done: int, total: int) -> None:
+        width = 30
+        filled = width * done // total
+        sys.stderr.write(f"\ranimcli: rendering [{'#' * filled}{'.' * (width - filled)}] {done}/{total}")
+        sys.stderr.flush()
+
+    return show

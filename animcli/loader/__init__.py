@@ -14,6 +14,7 @@ from ..clip import Clip
 from ..errors import ClipError, ClipWarning
 from . import nodes as N
 from .channels import ParsedChannel, RotationInfo, parse_channel
+from .skeleton_node import parse_render, parse_skeleton
 
 TOP_FIELDS = ("animcli", "name", "fps", "units", "start", "end", "channels", "skeleton", "render")
 NAME_RE = re.compile(r"[A-Za-z_][A-Za-z0-9_-]*\Z")
@@ -103,9 +104,12 @@ def _loads(raw: str | bytes, source: str) -> Clip:
         raise ctx.error(node, "end" if "end" in top else "start", f"start ({start:g}) must be before end ({end:g})")
     if start > end:
         end = start
-    render: dict[str, Any] = {}
+    channels = {k: p.channel for k, p in parsed.items()}
+    skeleton = parse_skeleton(top["skeleton"], ctx, channels) if "skeleton" in top else None
+    joint_names = [j.name for j in skeleton.joints] if skeleton is not None else None
+    render: dict[str, Any] = parse_render(top["render"], ctx, joint_names) if "render" in top else {}
     clip = Clip(
-        channels={k: p.channel for k, p in parsed.items()},
+        channels=channels,
         name=name,
         fps=fps,
         units=units,
@@ -113,7 +117,7 @@ def _loads(raw: str | bytes, source: str) -> Clip:
         end=end,
         source=source,
         warnings=warnings,
-        skeleton=top.get("skeleton"),
+        skeleton=skeleton,
         render=render,
         rotation_info={k: p.rotation for k, p in parsed.items() if p.rotation is not None},
     )

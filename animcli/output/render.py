@@ -1,0 +1,168 @@
+"""Rasterising a scene into frames, and writing them as a GIF or a folder of PNGs.
+
+Frames are drawn with Pillow (which imageio and matplotlib bring) at 3× the target size and
+box-filtered down, which antialiases every edge. For a GIF each frame is mapped to one fixed
+palette through a lookup table made once for the whole animation, so no frame is quantised on
+its own. Written atomically: a temporary file or folder beside the target, renamed at the end.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import tempfile
+from collections.abc import Callable, Iterator
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .atomic import OutputError, atomic_file
+from .scene import GRID_COLOR, TRAIL_COLOR, Item, Scene, hex_rgb
+
+SUPERSAMPLE = 3
+Progress = Callable[[int, int], None]
+
+
+def frames(scene: Scene) -> Iterator[object]:
+    """RGB ``PIL.Image`` frames, one per sample time."""
+    from PIL import Image, ImageDraw, ImageFont
+
+    width, height = scene.size
+    ss = SUPERSAMPLE
+    big = (width * ss, height * ss)
+    lw = max(1, round(scene.line_width * ss))
+    try:
+        font = ImageFont.load_default(size=12 * ss)
+    except TypeError:  # Pillow < 10.1
+        font = ImageFont.load_default()
+    background = hex_rgb(scene.background)
+    colors = {it.color: hex_rgb(it.color) for it in scene.items}
+    outlines = {it.outline: hex_rgb(it.outline) for it in scene.items if it.outline}
+    order = scene.order
+    for f in range(scene.frames):
+        image = Image.new("RGB", big, background)
+        draw = ImageDraw.Draw(image)
+        if scene.trail is not None and f > 0:
+            draw.line([tuple(p) for p in scene.trail[: f + 1] * ss], fill=hex_rgb(TRAIL_COLOR), width=max(1, lw // 2))
+        sequence = order[f] if order is not None else range(len(scene.items))
+        for k in sequence:
+            _draw_item(draw, scene.items[k], f, ss, lw, colors, outlines, font)
+        yield image.resize((width, height), Image.Resampling.BOX)
+
+
+def _draw_item(draw, item: Item, f: int, ss: int, lw: int, colors, outlines, font) -> None:  # type: ignore[no-untyped-def]
+    if item.visible is not None and not item.visible[f]:
+        return
+    pts = item.points[f] * ss
+    color = colors[item.color]
+    if item.kind == "line":
+        width = max(1, lw // 2) if item.color == GRID_COLOR else lw
+        draw.line([tuple(p) for p in pts], fill=color, width=width, joint="curve")
+    elif item.kind == "polygon":
+        draw.polygon([tuple(p) for p in pts], fill=color, outline=outlines[item.outline], width=max(1, lw // 2))
+    elif item.kind == "circle":
+        assert item.radius is not None
+        r = float(item.radius[f]) * ss
+        x, y = pts[0]
+        draw.ellipse((x - r, y - r, x + r, y + r), outline=color, width=lw)
+    elif item.kind == "dot":
+        assert item.radius is not None
+        r = float(item.radius[f]) * ss
+        x, y = pts[0]
+        draw.ellipse((x - r, y - r, x + r, y + r), fill=color)
+    else:
+        x, y = pts[0]
+        draw.text((x, y + 40 * ss), item.text, fill=color, font=font, anchor="mt")
+
+
+# --- palette --------------------------------------------------------------------------------
+
+
+def palette_for(scene: Scene) -> NDArray[np.uint8]:
+    """Up to 256 RGB colours: each drawn colour blended with the background in even steps."""
+    bg = np.array(hex_rgb(scene.background), dtype=float)
+    base = {hex_rgb(it.color) for it in scene.items} | {hex_rgb(it.outline) for it in scene.items if it.outline}
+    base |= {hex_rgb(TRAIL_COLOR)}
+    base.discard(tuple(int(c) for c in bg))  # type: ignore[arg-type]
+    levels = max(2, min(32, 255 // max(1, len(base))))
+    colors = [bg]
+    for c in sorted(base):
+        for k in range(1, levels + 1):
+            colors.append(bg + (np.array(c, dtype=float) - bg) * k / levels)
+    return np.clip(np.round(np.array(colors)), 0, 255).astype(np.uint8)[:256]
+
+
+def lookup_table(palette: NDArray[np.uint8], bits: int = 6) -> NDArray[np.uint8]:
+    """Nearest palette index for every colour quantised to ``bits`` per channel."""
+    n = 1 << bits
+    levels = (np.arange(n) * 255 / (n - 1)).astype(np.float32)
+    grid = np.stack(np.meshgrid(levels, levels, levels, indexing="ij"), axis=-1).reshape(-1, 3)
+    pal = palette.astype(np.float32)
+    out = np.empty(len(grid), dtype=np.uint8)
+    for a in range(0, len(grid), 16384):
+        d = ((grid[a : a + 16384, None, :] - pal[None]) ** 2).sum(axis=-1)
+        out[a : a + 16384] = np.argmin(d, axis=1)
+    return out.reshape(n, n, n)
+
+
+def to_palette(image: object, lut: NDArray[np.uint8], bits: int = 6) -> NDArray[np.uint8]:
+    rgb = np.asarray(image)
+    shift = 8 - bits
+    q = (rgb.astype(np.uint16) + (1 << (shift - 1))) >> shift if shift else rgb
+    q = np.minimum(q, (1 << bits) - 1)
+    return lut[q[..., 0], q[..., 1], q[..., 2]]
+
+
+# --- writers --------------------------------------------------------------------------------
+
+
+def write_gif(scene: Scene, path: str, fps: float, progress: Progress | None = None) -> None:
+    """An animated GIF that loops forever, frame duration ``1000 / fps`` ms (GIF keeps 10 ms steps)."""
+    from PIL import Image
+
+    palette = palette_for(scene)
+    lut = lookup_table(palette)
+    flat = palette.reshape(-1).tolist()
+    flat += [0] * (768 - len(flat))
+    images = []
+    for k, frame in enumerate(frames(scene)):
+        p = Image.fromarray(to_palette(frame, lut), mode="P")
+        p.putpalette(flat)
+        images.append(p)
+        if progress:
+            progress(k + 1, scene.frames)
+    duration = max(10, round(1000.0 / fps / 10) * 10)
+    with atomic_file(path, "wb") as fh:
+        images[0].save(fh, format="GIF", save_all=True, append_images=images[1:], duration=duration, loop=0,
+                       optimize=False, disposal=1)  # fmt: skip
+
+
+def write_png_folder(scene: Scene, folder: str, progress: Progress | None = None) -> None:
+    """``frame_00000.png``, ... in ``folder``, filled in a temporary folder and renamed into place."""
+    target = os.path.abspath(folder.rstrip("/\\") or folder)
+    parent = os.path.dirname(target)
+    if not os.path.isdir(parent):
+        raise OutputError(f"{folder}: folder {parent} does not exist")
+    if os.path.exists(target) and not os.path.isdir(target):
+        raise OutputError(f"{folder}: exists and is not a folder")
+    try:
+        tmp = tempfile.mkdtemp(prefix=".animcli-", dir=parent)
+    except OSError as exc:
+        raise OutputError(f"{folder}: cannot write: {exc.strerror or exc}") from None
+    try:
+        for k, frame in enumerate(frames(scene)):
+            frame.save(os.path.join(tmp, f"frame_{k:05d}.png"), format="PNG")  # type: ignore[attr-defined]
+            if progress:
+                progress(k + 1, scene.frames)
+        old = None
+        if os.path.exists(target):
+            old = tempfile.mkdtemp(prefix=".animcli-old-", dir=parent)
+            os.rename(target, os.path.join(old, "previous"))
+        os.rename(tmp, target)
+        if old:
+            shutil.rmtree(old, ignore_errors=True)
+    except BaseException as exc:
+        shutil.rmtree(tmp, ignore_errors=True)
+        if isinstance(exc, OSError):
+            raise OutputError(f"{folder}: cannot write: {exc.strerror or exc}") from None
+        raise
