@@ -16,7 +16,7 @@ import numpy as np
 from animcli import RotationChannel, ScalarChannel
 from animcli import rotations as rot
 
-REPEATS = 5
+REPEATS = 7
 KEYS = 1_000
 SAMPLES = 1_000_000
 

@@ -228,3 +228,30 @@ def test_antipodal_and_identical_keys_stay_finite():
             out = RotationChannel(t, q, interp=mode, shortest=shortest).sample(np.linspace(0, 2, 41))
             assert np.all(np.isfinite(out))
             np.testing.assert_allclose(np.linalg.norm(out, axis=1), 1.0, atol=1e-12)
+
+
+def test_block_tridiagonal_solve_against_dense(rng):
+    from animcli.curves.rotation_spline import BlockTridiagonal
+
+    n = 37
+    sub, sup = rng.normal(size=(n - 1, 3, 3)) * 0.3, rng.normal(size=(n - 1, 3, 3)) * 0.3
+    diag = np.eye(3) * 4 + rng.normal(size=(n, 3, 3)) * 0.1
+    dense = np.zeros((3 * n, 3 * n))
+    for i in range(n):
+        dense[3 * i : 3 * i + 3, 3 * i : 3 * i + 3] = diag[i]
+        if i < n - 1:
+            dense[3 * i : 3 * i + 3, 3 * i + 3 : 3 * i + 6] = sup[i]
+            dense[3 * i + 3 : 3 * i + 6, 3 * i : 3 * i + 3] = sub[i]
+    b = rng.normal(size=(n, 3))
+    x = BlockTridiagonal(sub, diag, sup).solve(b)
+    np.testing.assert_allclose(x.ravel(), np.linalg.solve(dense, b.ravel()), atol=1e-13)
+
+
+@pytest.mark.parametrize("mode", MODES)
+def test_sorted_grid_fast_path_equals_general_path(mode, keys):
+    t, q = keys
+    ch = RotationChannel(t, q, interp=mode, ease="sine-in-out" if mode == "slerp" else None)
+    grid = np.linspace(t[0] - 1, t[-1] + 1, 100_001)  # sorted: one search per key
+    perm = np.random.default_rng(1).permutation(len(grid))  # unsorted: a search per sample
+    np.testing.assert_allclose(ch.sample(grid)[perm], ch.sample(grid[perm]), atol=1e-15)
+    np.testing.assert_allclose(ch.angular_velocity(grid)[perm], ch.angular_velocity(grid[perm]), atol=1e-12)

@@ -17,7 +17,9 @@ from numpy.typing import ArrayLike, NDArray
 from .. import rotations as rot
 from .easing import css_cubic_bezier, ease, is_easing
 from .rotation_modes import MODES, ROTATION_MODES, Mode
-from .timeline import ROTATION_EXTRAPOLATION, fold, locate
+from .timeline import ROTATION_EXTRAPOLATION, fold, segments
+
+CHUNK = 32768
 
 Array = NDArray[np.float64]
 
@@ -88,6 +90,8 @@ class RotationChannel:
                 self._impl[name] = MODES[name](t, q, order, ek)
             self._names = names
             self._codes = np.array([names.index(m) for m in self.modes[:-1]], dtype=np.intp)
+        self._knots = t[:-1].copy()
+        self._inv_length = 1.0 / np.diff(t) if k > 1 else np.ones(1)
         self._ease_names = sorted({e for e in eases[:-1] if e is not None})
         self._ease_codes = np.array([-1 if e is None else self._ease_names.index(e) for e in eases[:-1]], dtype=np.intp)
         self._css = np.array([tuple(opts[j].get("bezier", (0.25, 0.1, 0.25, 1.0))) for j in range(max(k - 1, 0))],
@@ -115,8 +119,20 @@ class RotationChannel:
         if len(self.times) == 1:
             out = np.zeros((len(flat), 3)) if rate else np.repeat(self.quats, len(flat), axis=0)
             return out.reshape((*t.shape, width))
+        if len(flat) <= CHUNK:
+            out = self._evaluate(flat, rate)
+        else:
+            # cache-sized blocks: the temporaries stay in cache
+            out = np.empty((len(flat), width))
+            for a in range(0, len(flat), CHUNK):
+                out[a : a + CHUNK] = self._evaluate(flat[a : a + CHUNK], rate)
+        return out.reshape((*t.shape, width))
+
+    def _evaluate(self, t: Array, rate: bool) -> Array:
         t0, tn = float(self.times[0]), float(self.times[-1])
-        t_in, k, direction = fold(flat, t0, tn, self.extrapolate)
+        if self.extrapolate == "constant":
+            return self._inside(t, rate, hold_ends=True)
+        t_in, k, direction = fold(t, t0, tn, self.extrapolate)
         out = self._inside(t_in, rate)
         if rate:
             out *= direction[:, None]
@@ -124,32 +140,52 @@ class RotationChannel:
             turn = rot.quat_multiply(self.quats[-1], rot.quat_conjugate(self.quats[0]))
             power = rot.quat_from_rotvec(k[:, None] * 2.0 * rot.quat_log(turn))
             out = rot.quat_rotate(power, out) if rate else rot.quat_multiply(power, out)
-        return out.reshape((*t.shape, width))
+        return out
 
-    def _inside(self, t: Array, rate: bool) -> Array:
-        times = self.times
-        i = locate(times, t)
-        length = times[i + 1] - times[i]
-        u = np.clip((t - times[i]) / length, 0.0, 1.0)
-        du_dt = 1.0 / length
+    def _inside(self, t: Array, rate: bool, hold_ends: bool = False) -> Array:
+        """Quaternions (or angular velocities) inside ``[t_0, t_n]``; with ``hold_ends`` also
+        outside, holding the end keys (angular velocity 0)."""
+        times, q = self.times, self.quats
+        seg = segments(times, t)
+        u = t - seg.take(self._knots)
+        u *= seg.take(self._inv_length)
+        du_dt: Array | float = seg.take(self._inv_length) if rate else 1.0
+        if hold_ends and seg.counts is None:
+            np.clip(u, 0.0, 1.0, out=u)
         if self._ease_names:
-            u, du = self._ease(i, u)
+            np.clip(u, 0.0, 1.0, out=u)
+            u, du = self._ease(seg.index, u)
             du_dt = du_dt * du
-        out = np.empty((len(t), 3 if rate else 4))
         if len(self._impl) == 1:
             impl = next(iter(self._impl.values()))
-            out[:] = impl.rate(i, u) if rate else impl.value(i, u)
+            out = impl.rate(seg, u) if rate else impl.value(seg, u)
         else:
-            codes = self._codes[i]
+            out = np.empty((len(t), 3 if rate else 4))
+            codes = self._codes[seg.index]
             for code, name in enumerate(self._names):
-                sel = np.nonzero(codes == code)[0]
-                if len(sel):
-                    impl = self._impl[name]
-                    out[sel] = impl.rate(i[sel], u[sel]) if rate else impl.value(i[sel], u[sel])
+                rows = np.nonzero(codes == code)[0]
+                if len(rows):
+                    impl, sub = self._impl[name], seg.subset(rows)
+                    out[rows] = impl.rate(sub, u[rows]) if rate else impl.value(sub, u[rows])
         if rate:
             out *= np.asarray(du_dt)[:, None] if np.ndim(du_dt) else du_dt
-        else:
-            out[t >= times[-1]] = self.quats[-1]
+        if seg.counts is not None:  # sorted: the held ranges are slices
+            first = int(np.searchsorted(t, times[0], side="left")) if hold_ends else 0
+            last = int(np.searchsorted(t, times[-1], side="right" if rate else "left"))
+            if rate:
+                out[:first] = 0.0
+                if hold_ends:
+                    out[last:] = 0.0
+            else:
+                out[:first] = q[0]
+                out[last:] = q[-1]
+            return out
+        if rate and hold_ends:
+            out[(t < times[0]) | (t > times[-1])] = 0.0
+        elif not rate:
+            out[t >= times[-1]] = q[-1]
+            if hold_ends:
+                out[t < times[0]] = q[0]
         return out
 
     def _ease(self, i: NDArray[np.intp], u: Array) -> tuple[Array, Array]:

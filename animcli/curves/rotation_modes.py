@@ -1,11 +1,11 @@
 """The math of one rotation segment, for each rotation mode of SPEC §1.
 
 Every mode is built once from all keys (times ``(K,)``, unit quaternions ``(K, 4)`` w,x,y,z,
-already made sign-continuous when ``shortest``), then evaluated for arrays of segment indices
-``i (M,)`` and segment fractions ``u (M,)`` in ``[0, 1]``:
+already made sign-continuous when ``shortest``), then evaluated for the samples' segments
+``seg`` (see ``timeline.Segments``) and segment fractions ``u (M,)`` in ``[0, 1]``:
 
-* ``value(i, u)`` — quaternions ``(M, 4)``;
-* ``rate(i, u)`` — world-frame angular velocity per unit ``u`` ``(M, 3)`` (radians), i.e.
+* ``value(seg, u)`` — quaternions ``(M, 4)``;
+* ``rate(seg, u)`` — world-frame angular velocity per unit ``u`` ``(M, 3)`` (radians), i.e.
   ``dR/du · Rᵀ``; the channel turns it into per-second by ``du/dt``.
 """
 
@@ -16,14 +16,75 @@ from numpy.typing import NDArray
 
 from .. import rotations as rot
 from .rotation_spline import rotvec_dot_to_rate, spline_coefficients
+from .timeline import Segments
 
 Array = NDArray[np.float64]
-Index = NDArray[np.intp]
 TWO_PI = 2 * np.pi
 
 
 def _col(u: Array) -> Array:
     return u[:, None]
+
+
+def cos_sin(half: Array) -> tuple[Array, Array]:
+    """``cos a`` and ``sin a`` from ``half = a/2 ∈ [0, π/2]`` with one tangent:
+    ``x = tan(a/2)``, ``cos a = (1 - x²)/(1 + x²)``, ``sin a = 2x/(1 + x²)`` (exact to rounding,
+    and a tangent costs a fraction of a sine and a cosine)."""
+    x = np.tan(half)
+    x2 = x * x
+    inv = 1.0 / (1.0 + x2)
+    return (1.0 - x2) * inv, 2.0 * x * inv
+
+
+def exp_half_tan(r: Array) -> Array:
+    """Quaternions ``exp(r)`` of rotation vectors ``r (M, 3)`` (angle ``|r|``), via ``cos_sin``."""
+    theta = np.sqrt(np.einsum("ij,ij->i", r, r))
+    cos, sin = cos_sin(0.25 * theta)  # of θ/2
+    small = theta < 1e-4
+    scale = np.where(small, 0.5 - theta * theta / 48.0, sin / np.where(small, 1.0, theta))
+    out = np.empty((len(r), 4))
+    out[:, 0] = cos
+    np.multiply(r, scale[:, None], out=out[:, 1:])
+    return out
+
+
+def multiply_rows(a: Array, b: Array) -> Array:
+    """Hamilton products of quaternion rows ``(M, 4)``, written for speed (no temporaries of 4 rows)."""
+    aw, ax, ay, az = a[:, 0], a[:, 1], a[:, 2], a[:, 3]
+    bw, bx, by, bz = b[:, 0], b[:, 1], b[:, 2], b[:, 3]
+    out = np.empty_like(a)
+    for k, terms in enumerate((
+        ((aw, bw, 1), (ax, bx, -1), (ay, by, -1), (az, bz, -1)),
+        ((aw, bx, 1), (ax, bw, 1), (ay, bz, 1), (az, by, -1)),
+        ((aw, by, 1), (ax, bz, -1), (ay, bw, 1), (az, bx, 1)),
+        ((aw, bz, 1), (ax, by, 1), (ay, bx, -1), (az, bw, 1)),
+    )):  # fmt: skip
+        col = out[:, k]
+        np.multiply(terms[0][0], terms[0][1], out=col)
+        for x, y, sign in terms[1:]:
+            if sign > 0:
+                col += x * y
+            else:
+                col -= x * y
+    return out
+
+
+def blend(p: Array, s: Array, h: Array) -> Array:
+    """Great-arc blend of unit quaternions ``p`` to ``s`` (``(M, 4)``) by ``h (M,)``, the short way."""
+    d = np.einsum("ij,ij->i", p, s)
+    flip = d < 0
+    if np.any(flip):
+        s = np.where(flip[:, None], -s, s)
+        d = np.abs(d)
+    w = s - d[:, None] * p  # the part of s perpendicular to p
+    n = np.sqrt(np.einsum("ij,ij->i", w, w))
+    phi = np.arctan2(n, d)
+    cos, sin = cos_sin(0.5 * h * phi)
+    tiny = n < 1e-300
+    scale = np.where(tiny, 0.0, sin / np.where(tiny, 1.0, n))
+    out = p * cos[:, None]
+    out += w * scale[:, None]
+    return out
 
 
 class Mode:
@@ -35,19 +96,19 @@ class Mode:
         self.order = order
         self.euler_keys = euler_keys
 
-    def value(self, i: Index, u: Array) -> Array:  # pragma: no cover - abstract
+    def value(self, seg: Segments, u: Array) -> Array:  # pragma: no cover - abstract
         raise NotImplementedError
 
-    def rate(self, i: Index, u: Array) -> Array:  # pragma: no cover - abstract
+    def rate(self, seg: Segments, u: Array) -> Array:  # pragma: no cover - abstract
         raise NotImplementedError
 
 
 class Step(Mode):
-    def value(self, i: Index, u: Array) -> Array:
-        return self.q[i].copy()
+    def value(self, seg: Segments, u: Array) -> Array:
+        return seg.take(self.q[:-1])
 
-    def rate(self, i: Index, u: Array) -> Array:
-        return np.zeros((len(i), 3))
+    def rate(self, seg: Segments, u: Array) -> Array:
+        return np.zeros((len(u), 3))
 
 
 class Arcs:
@@ -60,11 +121,15 @@ class Arcs:
     def __init__(self, q0: Array, q1: Array) -> None:
         self.q0 = q0
         self.theta, self.perp = rot._arc(q0, q1)
+        self.half_theta = 0.5 * self.theta
         self.omega = 2.0 * rot.quat_log(rot.quat_multiply(q1, rot.quat_conjugate(q0)))
 
-    def value(self, i: Index, u: Array) -> Array:
-        a = u * self.theta[i]
-        return _col(np.cos(a)) * self.q0[i] + _col(np.sin(a)) * self.perp[i]
+    def value(self, seg: Segments, u: Array) -> Array:
+        cos, sin = cos_sin(u * seg.take(self.half_theta))
+        out = seg.take(self.q0)
+        out *= cos[:, None]
+        out += sin[:, None] * seg.take(self.perp)
+        return out
 
 
 class Slerp(Mode):
@@ -75,18 +140,18 @@ class Slerp(Mode):
         self.arcs = Arcs(quats[:-1], quats[1:])
         self.omega = self.arcs.omega
 
-    def value(self, i: Index, u: Array) -> Array:
-        return self.arcs.value(i, u)
+    def value(self, seg: Segments, u: Array) -> Array:
+        return self.arcs.value(seg, u)
 
-    def rate(self, i: Index, u: Array) -> Array:
-        return self.omega[i].copy()
+    def rate(self, seg: Segments, u: Array) -> Array:
+        return seg.take(self.omega)
 
 
 class AxisAngle(Slerp):
     """``Rot(k, uθ) · R_i`` with ``Rot(k, θ) = R_{i+1} R_i⁻¹``: the same orientations as slerp."""
 
-    def value(self, i: Index, u: Array) -> Array:
-        return rot.quat_multiply(rot.quat_from_rotvec(_col(u) * self.omega[i]), self.q[i])
+    def value(self, seg: Segments, u: Array) -> Array:
+        return rot.quat_multiply(rot.quat_from_rotvec(_col(u) * seg.take(self.omega)), seg.take(self.q[:-1]))
 
 
 class Nlerp(Mode):
@@ -96,23 +161,24 @@ class Nlerp(Mode):
         super().__init__(times, quats, order, euler_keys)
         self._arcs = Arcs(quats[:-1], quats[1:])
 
-    def _raw(self, i: Index, u: Array) -> tuple[Array, Array]:
-        n = (1 - _col(u)) * self.q[i] + _col(u) * self.q[i + 1]
+    def _raw(self, seg: Segments, u: Array) -> tuple[Array, Array]:
+        n = (1 - _col(u)) * seg.take(self.q[:-1]) + _col(u) * seg.take(self.q[1:])
         return n, np.linalg.norm(n, axis=-1)
 
-    def value(self, i: Index, u: Array) -> Array:
-        n, norm = self._raw(i, u)
+    def value(self, seg: Segments, u: Array) -> Array:
+        n, norm = self._raw(seg, u)
         bad = norm < 1e-12
         out = n / np.where(bad, 1.0, norm)[:, None]
         if np.any(bad):
-            out[bad] = self._arcs.value(i[bad], u[bad])
+            rows = np.nonzero(bad)[0]
+            out[bad] = self._arcs.value(seg.subset(rows), u[bad])
         return out
 
-    def rate(self, i: Index, u: Array) -> Array:
-        n, norm = self._raw(i, u)
+    def rate(self, seg: Segments, u: Array) -> Array:
+        n, norm = self._raw(seg, u)
         norm = np.where(norm < 1e-12, np.inf, norm)
         q = n / norm[:, None]
-        n_dot = self.q[i + 1] - self.q[i]
+        n_dot = seg.take(self.q[1:] - self.q[:-1])
         q_dot = (n_dot - q * np.sum(q * n_dot, axis=-1, keepdims=True)) / norm[:, None]
         return rot.angular_velocity_from_derivative(q, q_dot)
 
@@ -142,11 +208,12 @@ class Expmap(Mode):
         self.v = unwrap_rotvecs(rot.rotvec_from_quat(quats))
         self.dv = np.diff(self.v, axis=0)
 
-    def value(self, i: Index, u: Array) -> Array:
-        return rot.quat_from_rotvec(self.v[i] + _col(u) * self.dv[i])
+    def value(self, seg: Segments, u: Array) -> Array:
+        return rot.quat_from_rotvec(seg.take(self.v[:-1]) + _col(u) * seg.take(self.dv))
 
-    def rate(self, i: Index, u: Array) -> Array:
-        return rot.left_jacobian_apply(self.v[i] + _col(u) * self.dv[i], self.dv[i])
+    def rate(self, seg: Segments, u: Array) -> Array:
+        dv = seg.take(self.dv)
+        return rot.left_jacobian_apply(seg.take(self.v[:-1]) + _col(u) * dv, dv)
 
 
 def unwrap_angles(angles: Array, written: NDArray[np.bool_]) -> Array:
@@ -173,20 +240,21 @@ class Euler(Mode):
         self.e = unwrap_angles(principal, written)
         self.de = np.diff(self.e, axis=0)
 
-    def value(self, i: Index, u: Array) -> Array:
-        return rot.quat_from_euler(self.e[i] + _col(u) * self.de[i], self.order)
+    def value(self, seg: Segments, u: Array) -> Array:
+        return rot.quat_from_euler(seg.take(self.e[:-1]) + _col(u) * seg.take(self.de), self.order)
 
-    def rate(self, i: Index, u: Array) -> Array:
-        angles = self.e[i] + _col(u) * self.de[i]
-        rates = self.de[i]
+    def rate(self, seg: Segments, u: Array) -> Array:
+        rates = seg.take(self.de)
+        angles = seg.take(self.e[:-1]) + _col(u) * rates
+        n = len(u)
         axes = self.order.lower()
         factors = [rot._elementary(axes[j], angles[:, j]) for j in range(3)]
         seq = [0, 1, 2] if self.order.isupper() else [2, 1, 0]
         # q = A ⊗ B ⊗ C: ω = ω_A + R_A ω_B + R_A R_B ω_C, each ω_X = rate × its axis
-        omega = np.zeros((len(i), 3))
-        prefix = np.tile([1.0, 0.0, 0.0, 0.0], (len(i), 1))
+        omega = np.zeros((n, 3))
+        prefix = np.tile([1.0, 0.0, 0.0, 0.0], (n, 1))
         for j in seq:
-            axis = np.zeros((len(i), 3))
+            axis = np.zeros((n, 3))
             axis[:, "xyz".index(axes[j])] = rates[:, j]
             omega += rot.quat_rotate(prefix, axis)
             prefix = rot.quat_multiply(prefix, factors[j])
@@ -223,18 +291,18 @@ class Squad(Mode):
         b = np.where(np.sum(a * b, axis=-1, keepdims=True) < 0, -b, b)
         self.inner = Arcs(a, b)
 
-    def value(self, i: Index, u: Array) -> Array:
-        p = self.outer.value(i, u)
-        s = self.inner.value(i, u)
-        return rot.slerp(p, s, 2 * u * (1 - u), shortest=True)
+    def value(self, seg: Segments, u: Array) -> Array:
+        p = self.outer.value(seg, u)
+        s = self.inner.value(seg, u)
+        return blend(p, s, 2 * u * (1 - u))
 
-    def rate(self, i: Index, u: Array) -> Array:
+    def rate(self, seg: Segments, u: Array) -> Array:
         # Q = D ⊗ P with D = exp(h e / 2), e = log-vector of E = S P⁻¹, h = 2u(1-u)
-        p = self.outer.value(i, u)
-        s = self.inner.value(i, u)
+        p = self.outer.value(seg, u)
+        s = self.inner.value(seg, u)
         s = np.where(np.sum(p * s, axis=-1, keepdims=True) < 0, -s, s)
-        w_p = self.outer.omega[i]
-        w_s = self.inner.omega[i]
+        w_p = seg.take(self.outer.omega)
+        w_s = seg.take(self.inner.omega)
         h = 2 * u * (1 - u)
         h_dot = 2 - 4 * u
         rel = rot.quat_multiply(s, rot.quat_conjugate(p))
@@ -255,21 +323,26 @@ class Spline(Mode):
         rel = rot.quat_multiply(rot.quat_conjugate(quats[:-1]), quats[1:])
         self.coef = spline_coefficients(self.dt, 2.0 * rot.quat_log(rel))
 
-    def _r(self, i: Index, u: Array) -> tuple[Array, Array]:
-        s = _col(u * self.dt[i])
-        c = self.coef[i]
-        r = s * (c[:, 1] + s * (c[:, 2] + s * c[:, 3]))
-        r_dot = c[:, 1] + s * (2 * c[:, 2] + s * 3 * c[:, 3])
-        return r, r_dot
+    def _r(self, seg: Segments, u: Array) -> Array:
+        s = _col(u * seg.take(self.dt))
+        r = seg.take(self.coef[:, 3])
+        r *= s
+        r += seg.take(self.coef[:, 2])
+        r *= s
+        r += seg.take(self.coef[:, 1])
+        r *= s
+        return r
 
-    def value(self, i: Index, u: Array) -> Array:
-        r, _ = self._r(i, u)
-        return rot.quat_multiply(self.q[i], rot.quat_from_rotvec(r))
+    def value(self, seg: Segments, u: Array) -> Array:
+        return multiply_rows(seg.take(self.q[:-1]), exp_half_tan(self._r(seg, u)))
 
-    def rate(self, i: Index, u: Array) -> Array:
-        r, r_dot = self._r(i, u)
-        body = np.einsum("ijk,ik->ij", rotvec_dot_to_rate(r), r_dot) * self.dt[i][:, None]
-        return rot.quat_rotate(rot.quat_multiply(self.q[i], rot.quat_from_rotvec(r)), body)
+    def rate(self, seg: Segments, u: Array) -> Array:
+        r = self._r(seg, u)
+        s = _col(u * seg.take(self.dt))
+        c1, c2, c3 = seg.take(self.coef[:, 1]), seg.take(self.coef[:, 2]), seg.take(self.coef[:, 3])
+        r_dot = c1 + s * (2 * c2 + s * 3 * c3)
+        body = np.einsum("ijk,ik->ij", rotvec_dot_to_rate(r), r_dot) * seg.take(self.dt)[:, None]
+        return rot.quat_rotate(rot.quat_multiply(seg.take(self.q[:-1]), rot.quat_from_rotvec(r)), body)
 
 
 MODES: dict[str, type[Mode]] = {

@@ -64,34 +64,54 @@ def _nonlinear_term(r: Array, r_dot: Array) -> Array:
 
 
 class BlockTridiagonal:
-    """LU factors of a block-tridiagonal matrix with 3×3 blocks, reused for many right sides.
+    """A block-tridiagonal matrix with 3×3 blocks, factorised once and solved for many right sides.
 
-    ``sub (n-1, 3, 3)`` below the diagonal, ``diag (n, 3, 3)``, ``sup (n-1, 3, 3)`` above.
+    ``sub (n-1, 3, 3)`` below the diagonal, ``diag (n, 3, 3)``, ``sup (n-1, 3, 3)`` above. The
+    block LU factorisation is a short loop over the blocks; each solve's two substitutions
+    ``y_i = b_i - L_i y_{i-1}`` and ``x_i = v_i - U_i x_{i+1}`` are linear recurrences, evaluated
+    as parallel prefix scans (``log2 n`` batched steps) with the matrix products precomputed.
     """
 
     def __init__(self, sub: Array, diag: Array, sup: Array) -> None:
         n = len(diag)
         self.n = n
-        self.sub = sub
-        self.sup = sup
-        self.inv_pivot = np.empty((n, 3, 3))
-        self.inv_pivot[0] = np.linalg.inv(diag[0])
+        inv_pivot = np.empty((n, 3, 3))
+        inv_pivot[0] = np.linalg.inv(diag[0])
+        lower = np.zeros((n, 3, 3))  # L_i = sub_{i-1} · pivot_{i-1}⁻¹
         for i in range(1, n):
-            pivot = diag[i] - sub[i - 1] @ self.inv_pivot[i - 1] @ sup[i - 1]
-            self.inv_pivot[i] = np.linalg.inv(pivot)
+            lower[i] = sub[i - 1] @ inv_pivot[i - 1]
+            inv_pivot[i] = np.linalg.inv(diag[i] - lower[i] @ sup[i - 1])
+        upper = np.zeros((n, 3, 3))  # U_i = pivot_i⁻¹ · sup_i
+        upper[:-1] = inv_pivot[:-1] @ sup
+        self.inv_pivot = inv_pivot
+        self.forward = _scan_factors(-lower)
+        self.backward = _scan_factors(-upper[::-1].copy())
 
     def solve(self, b: Array) -> Array:
         """Solve for ``b (n, 3)``."""
-        n = self.n
-        y = np.empty_like(b)
-        y[0] = b[0]
-        for i in range(1, n):
-            y[i] = b[i] - self.sub[i - 1] @ (self.inv_pivot[i - 1] @ y[i - 1])
-        x = np.empty_like(b)
-        x[-1] = self.inv_pivot[-1] @ y[-1]
-        for i in range(n - 2, -1, -1):
-            x[i] = self.inv_pivot[i] @ (y[i] - self.sup[i] @ x[i + 1])
-        return x
+        y = _scan(self.forward, b)
+        v = np.einsum("ijk,ik->ij", self.inv_pivot, y)
+        return _scan(self.backward, v[::-1].copy())[::-1]
+
+
+def _scan_factors(a: Array) -> list[tuple[int, Array]]:
+    """The matrices a Hillis–Steele scan of ``y_i = a_i y_{i-1} + c_i`` multiplies by, per level."""
+    levels = []
+    shift = 1
+    a = a.copy()
+    a[0] = 0.0
+    while shift < len(a):
+        levels.append((shift, a[shift:].copy()))
+        a[shift:] = a[shift:] @ a[:-shift]
+        shift *= 2
+    return levels
+
+
+def _scan(levels: list[tuple[int, Array]], c: Array) -> Array:
+    c = c.copy()
+    for shift, a in levels:
+        c[shift:] = c[shift:] + np.einsum("ijk,ik->ij", a, c[:-shift])
+    return c
 
 
 def spline_coefficients(dt: Array, rotvecs: Array) -> Array:

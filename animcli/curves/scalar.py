@@ -18,12 +18,13 @@ from numpy.typing import ArrayLike, NDArray
 from . import slopes as slope_rules
 from .bezier import BezierSegments, bezier_handles
 from .easing import EASING_NAMES, css_cubic_bezier, ease
-from .timeline import SCALAR_EXTRAPOLATION, fold, locate
+from .timeline import SCALAR_EXTRAPOLATION, Segments, fold, segments
 
 Array = NDArray[np.float64]
 
 CUBIC_MODES = ("catmull-rom", "natural", "pchip", "akima", "hermite", "tcb")
 SCALAR_MODES = ("step", "linear", *CUBIC_MODES, "bezier", *EASING_NAMES, "cubic-bezier")
+CHUNK = 65536
 KEY_OPTIONS = ("interp", "in", "out", "slope", "tension", "continuity", "bias", "bezier")
 
 
@@ -106,6 +107,9 @@ class ScalarChannel:
         self._special = np.array([m not in ("step", "linear", *CUBIC_MODES) for m in seg_modes], dtype=bool)
         self._mode_code = np.array([SCALAR_MODES.index(m) for m in seg_modes], dtype=np.intp)
         self._css = np.array([self._css_params(j) for j in range(nseg)]).reshape(nseg, 4)
+        self._any_special = bool(np.any(self._special))
+        self._all_linear = all(m == "linear" for m in seg_modes)
+        self._knots = t[:-1].copy()
         self._bezier: BezierSegments | None = None
         if "bezier" in seg_modes:
             cr = slope_rules.catmull_rom(t, p)
@@ -163,7 +167,15 @@ class ScalarChannel:
         derivative (value units per second) instead."""
         t = np.asarray(t, dtype=np.float64)
         flat = t.reshape(-1)
-        out = self._evaluate(flat, derivative)
+        if self._all_linear and not derivative and self.extrapolate == "constant" and len(self.times) > 1:
+            out = self._inside(flat, False)
+        elif len(flat) <= CHUNK:
+            out = self._evaluate(flat, derivative)
+        else:
+            # cache-sized blocks: the temporaries stay in cache
+            out = np.empty((len(flat), self.values.shape[1]))
+            for a in range(0, len(flat), CHUNK):
+                out[a : a + CHUNK] = self._evaluate(flat[a : a + CHUNK], derivative)
         shape = t.shape + ((out.shape[1],) if self.vector else ())
         return out.reshape(shape)
 
@@ -172,6 +184,9 @@ class ScalarChannel:
         t0, tn = float(times[0]), float(times[-1])
         if len(times) == 1:
             return np.zeros((len(t), p.shape[1])) if derivative else np.repeat(p, len(t), axis=0)
+        if self.extrapolate == "constant":
+            # the segment math is evaluated as is and the ends are held afterwards: no folding
+            return self._inside(t, derivative, hold_ends=True)
         t_in, k, direction = fold(t, t0, tn, self.extrapolate)
         out = self._inside(t_in, derivative)
         if derivative:
@@ -186,7 +201,8 @@ class ScalarChannel:
         times = self.times
         t0, tn = float(times[0]), float(times[-1])
         ends = np.array([t0, tn])
-        slope = self._segment_values(ends, np.array([0, len(times) - 2]), True)
+        seg = Segments(len(times) - 1, index=np.array([0, len(times) - 2]))
+        slope = self._segment_values(ends, seg, True)
         before, after = t < t0, t > tn
         if derivative:
             out[before] = slope[0]
@@ -196,25 +212,57 @@ class ScalarChannel:
             out[after] += (t[after] - tn)[:, None] * slope[1]
         return out
 
-    def _inside(self, t: Array, derivative: bool) -> Array:
-        """Values (or derivatives) at times already inside ``[t_0, t_n]``."""
-        i = locate(self.times, t)
-        out = self._segment_values(t, i, derivative)
-        # the last key's own value at t_n exactly (a step segment ends just before it)
-        at_end = t >= self.times[-1]
-        if np.any(at_end) and not derivative:
-            out[at_end] = self.values[-1]
+    def _inside(self, t: Array, derivative: bool, hold_ends: bool = False) -> Array:
+        """Values (or derivatives) at times inside ``[t_0, t_n]``; with ``hold_ends`` also
+        outside, holding the end values (derivative 0)."""
+        times, p = self.times, self.values
+        if self._all_linear and not derivative:
+            # numpy's own linear interpolation holds the ends and returns p_n at t_n
+            if p.shape[1] == 1:
+                return np.interp(t, times, p[:, 0])[:, None]
+            return np.stack([np.interp(t, times, p[:, d]) for d in range(p.shape[1])], axis=1)
+        seg = segments(times, t)
+        out = self._segment_values(t, seg, derivative)
+        t0, tn = times[0], times[-1]
+        if seg.counts is not None:  # sorted: the held ranges are slices
+            first = int(np.searchsorted(t, t0, side="left")) if hold_ends else 0
+            last = int(np.searchsorted(t, tn, side="right" if derivative else "left"))
+            if derivative:
+                out[:first] = 0.0
+                if hold_ends:
+                    out[last:] = 0.0
+            else:
+                out[:first] = p[0]
+                out[last:] = p[-1]  # also the last key's own value at t_n (a step ends before it)
+            return out
+        if hold_ends:
+            before, after = t < t0, t > tn
+            out[before] = 0.0 if derivative else p[0]
+            out[after] = 0.0 if derivative else p[-1]
+        if not derivative:
+            out[t >= tn] = p[-1]
         return out
 
-    def _segment_values(self, t: Array, i: NDArray[np.intp], derivative: bool) -> Array:
-        s = (t - self.times[i])[:, None]
-        c = self._coef[i]
+    def _segment_values(self, t: Array, seg: Segments, derivative: bool) -> Array:
+        s = t - seg.take(self._knots)
+        s = s[:, None]
+        c3, c2, c1 = seg.take(self._coef[:, 3]), seg.take(self._coef[:, 2]), seg.take(self._coef[:, 1])
         if derivative:
-            out = c[:, 1] + s * (2 * c[:, 2] + s * (3 * c[:, 3]))
+            c3 *= 3 * s
+            c3 += 2 * c2
+            c3 *= s
+            c3 += c1
+            out = c3
         else:
-            out = c[:, 0] + s * (c[:, 1] + s * (c[:, 2] + s * c[:, 3]))
-        if np.any(self._special):
-            self._special_segments(t, i, out, derivative)
+            c3 *= s
+            c3 += c2
+            c3 *= s
+            c3 += c1
+            c3 *= s
+            c3 += seg.take(self._coef[:, 0])
+            out = c3
+        if self._any_special:
+            self._special_segments(t, seg.index, out, derivative)
         return out
 
     def _special_segments(self, t: Array, i: NDArray[np.intp], out: Array, derivative: bool) -> None:

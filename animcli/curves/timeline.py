@@ -16,27 +16,57 @@ SCALAR_EXTRAPOLATION = ("constant", "linear", "cycle", "cycle-offset", "pingpong
 ROTATION_EXTRAPOLATION = ("constant", "cycle", "cycle-offset", "pingpong")
 
 
-def locate(times: Array, t: Array) -> NDArray[np.intp]:
-    """Segment index ``i`` with ``times[i] <= t < times[i+1]``, clipped to ``[0, K-2]``.
+class Segments:
+    """Which segment each sample falls in, and per-segment data spread over the samples.
 
-    For a sorted, evenly spaced ``t`` (the usual sampling grid) the search is done once per
-    key rather than once per sample: the boundaries are found with ``K`` searches into ``t``
-    and the indices filled between them.
+    For sorted sample times (the usual grid) the segment boundaries are found with one search
+    per key and kept as ``counts`` per segment; spreading per-segment data is then a
+    ``np.repeat``, far cheaper than a gather. Otherwise ``index`` holds each sample's segment.
     """
+
+    def __init__(self, nseg: int, index: NDArray[np.intp] | None = None, counts: NDArray[np.intp] | None = None):
+        self.nseg = nseg
+        self._index = index
+        self.counts = counts
+
+    @property
+    def index(self) -> NDArray[np.intp]:
+        if self._index is None:
+            assert self.counts is not None
+            self._index = np.repeat(np.arange(self.nseg), self.counts)
+        return self._index
+
+    def take(self, per_segment: Array) -> Array:
+        """``per_segment (S, ...)`` spread to the samples ``(M, ...)``."""
+        if self.counts is not None:
+            return np.repeat(per_segment, self.counts, axis=0)
+        return per_segment[self.index]
+
+    def subset(self, rows: NDArray[np.intp]) -> Segments:
+        return Segments(self.nseg, index=self.index[rows])
+
+
+def segments(times: Array, t: Array) -> Segments:
+    """The segments ``[times[i], times[i+1])`` of samples ``t``, clipped to ``[0, K-2]``."""
+    nseg = max(len(times) - 1, 1)
+    if len(t) > 2 * len(times) and is_sorted(t):
+        bounds = np.searchsorted(t, times[1:-1], side="left")
+        counts = np.diff(np.concatenate(([0], bounds, [len(t)]))).astype(np.intp)
+        return Segments(nseg, counts=counts)
+    return Segments(nseg, index=locate(times, t))
+
+
+def is_sorted(t: Array) -> bool:
+    return bool(np.all(t[1:] >= t[:-1]))
+
+
+def locate(times: Array, t: Array) -> NDArray[np.intp]:
+    """Segment index ``i`` with ``times[i] <= t < times[i+1]``, clipped to ``[0, K-2]``."""
     n = len(times)
     if n < 2:
         return np.zeros(t.shape, dtype=np.intp)
-    if t.ndim == 1 and len(t) > 4 * n and _is_sorted(t):
-        starts = np.searchsorted(t, times[1:-1], side="left")
-        idx = np.zeros(len(t), dtype=np.intp)
-        np.add.at(idx, starts[starts < len(t)], 1)
-        return np.cumsum(idx, out=idx)
     i = np.searchsorted(times, t, side="right") - 1
     return np.clip(i, 0, n - 2, out=i)
-
-
-def _is_sorted(t: Array) -> bool:
-    return bool(np.all(t[1:] >= t[:-1]))
 
 
 def fold(t: Array, t0: float, tn: float, mode: str) -> tuple[Array, Array, Array]:
