@@ -17,7 +17,7 @@ from numpy.typing import ArrayLike, NDArray
 from .. import rotations as rot
 from .easing import css_cubic_bezier, ease, is_easing
 from .rotation_modes import MODES, ROTATION_MODES, Mode
-from .timeline import ROTATION_EXTRAPOLATION, fold, segments
+from .timeline import ROTATION_EXTRAPOLATION, fold, pin_ends, segments
 
 CHUNK = 32768
 
@@ -169,24 +169,7 @@ class RotationChannel:
                     out[rows] = impl.rate(sub, u[rows]) if rate else impl.value(sub, u[rows])
         if rate:
             out *= np.asarray(du_dt)[:, None] if np.ndim(du_dt) else du_dt
-        if seg.counts is not None:  # sorted: the held ranges are slices
-            first = int(np.searchsorted(t, times[0], side="left")) if hold_ends else 0
-            last = int(np.searchsorted(t, times[-1], side="right" if rate else "left"))
-            if rate:
-                out[:first] = 0.0
-                if hold_ends:
-                    out[last:] = 0.0
-            else:
-                out[:first] = q[0]
-                out[last:] = q[-1]
-            return out
-        if rate and hold_ends:
-            out[(t < times[0]) | (t > times[-1])] = 0.0
-        elif not rate:
-            out[t >= times[-1]] = q[-1]
-            if hold_ends:
-                out[t < times[0]] = q[0]
-        return out
+        return pin_ends(out, t, times, q[0], q[-1], seg, rate, hold_ends)
 
     def _ease(self, i: NDArray[np.intp], u: Array) -> tuple[Array, Array]:
         codes = self._ease_codes[i]

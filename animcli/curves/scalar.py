@@ -18,7 +18,7 @@ from numpy.typing import ArrayLike, NDArray
 from . import slopes as slope_rules
 from .bezier import BezierSegments, bezier_handles
 from .easing import EASING_NAMES, css_cubic_bezier, ease
-from .timeline import SCALAR_EXTRAPOLATION, Segments, fold, segments
+from .timeline import SCALAR_EXTRAPOLATION, Segments, fold, pin_ends, segments
 
 Array = NDArray[np.float64]
 
@@ -223,25 +223,7 @@ class ScalarChannel:
             return np.stack([np.interp(t, times, p[:, d]) for d in range(p.shape[1])], axis=1)
         seg = segments(times, t)
         out = self._segment_values(t, seg, derivative)
-        t0, tn = times[0], times[-1]
-        if seg.counts is not None:  # sorted: the held ranges are slices
-            first = int(np.searchsorted(t, t0, side="left")) if hold_ends else 0
-            last = int(np.searchsorted(t, tn, side="right" if derivative else "left"))
-            if derivative:
-                out[:first] = 0.0
-                if hold_ends:
-                    out[last:] = 0.0
-            else:
-                out[:first] = p[0]
-                out[last:] = p[-1]  # also the last key's own value at t_n (a step ends before it)
-            return out
-        if hold_ends:
-            before, after = t < t0, t > tn
-            out[before] = 0.0 if derivative else p[0]
-            out[after] = 0.0 if derivative else p[-1]
-        if not derivative:
-            out[t >= tn] = p[-1]
-        return out
+        return pin_ends(out, t, times, p[0], p[-1], seg, derivative, hold_ends)
 
     def _segment_values(self, t: Array, seg: Segments, derivative: bool) -> Array:
         s = t - seg.take(self._knots)

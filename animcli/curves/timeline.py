@@ -98,3 +98,30 @@ def fold(t: Array, t0: float, tn: float, mode: str) -> tuple[Array, Array, Array
     t_in = np.where(inside, t, folded)
     k = np.where(inside, 0.0, reps)
     return t_in, k, direction
+
+
+def pin_ends(out: Array, t: Array, times: Array, first: Array, last: Array, seg: Segments, derivative: bool,
+             hold: bool) -> Array:  # fmt: skip
+    """Set the samples the segment math does not own: at ``t_n`` exactly the last key's own value
+    (a step segment ends just before it), and with ``hold`` the end values outside the keys
+    (derivative 0 there). ``first``/``last`` are the end keys' values."""
+    t0, tn = times[0], times[-1]
+    if seg.counts is not None:  # sorted: the ranges are slices
+        a = int(np.searchsorted(t, t0, side="left")) if hold else 0
+        b = int(np.searchsorted(t, tn, side="right" if derivative else "left"))
+        if derivative:
+            out[:a] = 0.0
+            if hold:
+                out[b:] = 0.0
+        else:
+            out[:a] = first
+            out[b:] = last
+        return out
+    if derivative:
+        if hold:
+            out[(t < t0) | (t > tn)] = 0.0
+        return out
+    out[t >= tn] = last
+    if hold:
+        out[t < t0] = first
+    return out
