@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -11,7 +11,9 @@ from numpy.typing import ArrayLike, NDArray
 from .curves.rotation import RotationChannel
 from .curves.scalar import ScalarChannel
 from .errors import ClipWarning
-from .skeleton import Skeleton
+
+if TYPE_CHECKING:
+    from .skeleton import Skeleton
 
 Array = NDArray[np.float64]
 

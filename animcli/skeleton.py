@@ -21,6 +21,8 @@ Array = NDArray[np.float64]
 
 # A bound value: a number, or the name of a scalar channel
 Value = float | str
+# A matrix entry over all frames: a row of F numbers, or a constant
+Entry = Array | float
 
 
 def _zeros() -> list[Value]:
@@ -70,6 +72,41 @@ class Joint:
 
 
 @dataclass
+class Pose:
+    """A world transform over ``frames`` frames as separate entries: ``rs`` the 3×3 linear part
+    (rotation times scale), ``t`` the translation; each entry a row ``(F,)`` or a constant.
+    Entries stay separate arrays (no ``(F, 4, 4)`` stack) so composing them is plain arithmetic."""
+
+    rs: list[list[Entry]]
+    t: list[Entry]
+    frames: int
+
+    def matrices(self) -> Array:
+        """``(F, 4, 4)`` homogeneous matrices."""
+        m = np.zeros((self.frames, 4, 4))
+        for r in range(3):
+            for c in range(3):
+                m[:, r, c] = self.rs[r][c]
+            m[:, r, 3] = self.t[r]
+        m[:, 3, 3] = 1.0
+        return m
+
+    def origin(self) -> Array:
+        """``(F, 3)`` the joint's origin in world coordinates."""
+        return np.stack([np.broadcast_to(v, (self.frames,)) for v in self.t], axis=1)
+
+    def apply(self, points: Array) -> Array:
+        """Points ``(P, 3)`` in the joint's frame to world ``(F, P, 3)``."""
+        out = np.empty((self.frames, len(points), 3))
+        for r in range(3):
+            acc = np.broadcast_to(np.asarray(self.t[r], dtype=np.float64), (self.frames,))[:, None]
+            for c in range(3):
+                acc = acc + np.multiply.outer(np.broadcast_to(self.rs[r][c], (self.frames,)), points[:, c])
+            out[:, :, r] = acc
+        return out
+
+
+@dataclass
 class Skeleton:
     """Joints in parent-before-child order; ``dim`` is 2 or 3."""
 
@@ -89,31 +126,63 @@ class Skeleton:
                 used.add(j.rotate.channel)
         return used
 
-    def world(self, samples: Mapping[str, Array], frames: int, angle_scale: float) -> Array:
-        """World transforms ``(J, F, 4, 4)`` from sampled channels (``name -> (F,)``, ``(F, D)``
-        or ``(F, 4)`` quaternions); angles are in file units (``angle_scale`` radians each)."""
-        out = np.empty((len(self.joints), frames, 4, 4))
-        for k, joint in enumerate(self.joints):
-            local = _local(joint, samples, frames, angle_scale)
-            out[k] = local if joint.parent < 0 else out[joint.parent] @ local
+    def poses(self, samples: Mapping[str, Array], frames: int, angle_scale: float) -> list[Pose]:
+        """Each joint's world transform over all frames, from sampled channels (``name -> (F,)``,
+        ``(F, D)`` or ``(F, 4)`` quaternions); angles in file units (``angle_scale`` radians each)."""
+        out: list[Pose] = []
+        for joint in self.joints:
+            rs, t = _local(joint, samples, frames, angle_scale)
+            if joint.parent >= 0:
+                parent = out[joint.parent]
+                rs, t = _compose(parent.rs, parent.t, rs, t)
+            out.append(Pose(rs, t, frames))
         return out
+
+    def world(self, samples: Mapping[str, Array], frames: int, angle_scale: float) -> Array:
+        """World transforms ``(J, F, 4, 4)``; see ``poses`` for the inputs."""
+        return np.stack([p.matrices() for p in self.poses(samples, frames, angle_scale)])
 
     def origins(self, world: Array) -> Array:
         """Joint origins ``(J, F, 3)`` in world coordinates."""
         return world[..., :3, 3]
 
 
-def _values(values: list[Value] | str, samples: Mapping[str, Array], frames: int, width: int) -> Array:
+def _mul(a: Entry, b: Entry) -> Entry:
+    if (isinstance(a, float) and a == 0.0) or (isinstance(b, float) and b == 0.0):
+        return 0.0
+    if isinstance(a, float) and a == 1.0:
+        return b
+    if isinstance(b, float) and b == 1.0:
+        return a
+    return a * b
+
+
+def _add(a: Entry, b: Entry) -> Entry:
+    if isinstance(a, float) and a == 0.0:
+        return b
+    if isinstance(b, float) and b == 0.0:
+        return a
+    return a + b
+
+
+def _compose(pr: list[list[Entry]], pt: list[Entry], lr: list[list[Entry]], lt: list[Entry]):  # type: ignore[no-untyped-def]
+    """``parent · local`` for affine transforms given as 3×3 entries and a translation."""
+    rs = [[_add(_add(_mul(pr[r][0], lr[0][c]), _mul(pr[r][1], lr[1][c])), _mul(pr[r][2], lr[2][c]))
+           for c in range(3)] for r in range(3)]  # fmt: skip
+    t = [_add(_add(_add(_mul(pr[r][0], lt[0]), _mul(pr[r][1], lt[1])), _mul(pr[r][2], lt[2])), pt[r]) for r in range(3)]
+    return rs, t
+
+
+def _entries(values: list[Value] | str, samples: Mapping[str, Array], width: int, fill: float) -> list[Entry]:
+    """Bound values as entries: channel rows, or constants."""
     if isinstance(values, str):
-        v = np.asarray(samples[values], dtype=np.float64).reshape(frames, -1)
-        out = np.zeros((frames, width))
-        out[:, : min(width, v.shape[1])] = v[:, :width]
-        return out
-    cols = [np.broadcast_to(np.asarray(samples[v] if isinstance(v, str) else v, dtype=np.float64), (frames,))
-            for v in values]  # fmt: skip
-    out = np.zeros((frames, width))
-    for i, c in enumerate(cols[:width]):
-        out[:, i] = c
+        v = np.asarray(samples[values], dtype=np.float64)
+        v = v.reshape(len(v), -1)
+        return [np.ascontiguousarray(v[:, i]) if i < v.shape[1] else fill for i in range(width)]
+    out: list[Entry] = []
+    for i in range(width):
+        v = values[i] if i < len(values) else fill
+        out.append(np.asarray(samples[v], dtype=np.float64).reshape(-1) if isinstance(v, str) else float(v))
     return out
 
 
@@ -121,46 +190,56 @@ def _scalar(v: Value, samples: Mapping[str, Array], frames: int) -> Array:
     return np.broadcast_to(np.asarray(samples[v] if isinstance(v, str) else v, dtype=np.float64), (frames,))
 
 
-def _rotation_matrices(r: Rotate, samples: Mapping[str, Array], frames: int, scale: float) -> Array:
+def _about_z(angle: Array) -> list[list[Entry]]:
+    # cos and sin from one tangent of the half angle (a fraction of the cost of both)
+    x = np.tan(0.5 * angle)
+    x2 = x * x
+    inv = 1.0 / (1.0 + x2)
+    c, s = (1.0 - x2) * inv, 2.0 * x * inv
+    return [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]
+
+
+def _matrix_entries(q: Array) -> list[list[Entry]]:
+    """Rotation matrix entries of unit quaternions ``(F, 4)`` w, x, y, z, each a row ``(F,)``."""
+    w, x, y, z = np.ascontiguousarray(q.T)
+    x2, y2, z2 = 2 * x, 2 * y, 2 * z
+    xx, yy, zz = x * x2, y * y2, z * z2
+    xy, xz, yz = x * y2, x * z2, y * z2
+    wx, wy, wz = w * x2, w * y2, w * z2
+    return [
+        [1 - (yy + zz), xy - wz, xz + wy],
+        [xy + wz, 1 - (xx + zz), yz - wx],
+        [xz - wy, yz + wx, 1 - (xx + yy)],
+    ]
+
+
+def _rotation(r: Rotate, samples: Mapping[str, Array], frames: int, scale: float) -> list[list[Entry]]:
     if r.kind == "none":
-        return np.broadcast_to(np.eye(3), (frames, 3, 3))
+        return [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
     if r.kind == "channel":
-        return rot.matrix_from_quat(samples[r.channel])
+        return _matrix_entries(samples[r.channel])
     if r.kind == "angle":
-        a = _scalar(r.angle, samples, frames) * scale
-        c, s = np.cos(a), np.sin(a)
-        m = np.zeros((frames, 3, 3))
-        m[:, 0, 0], m[:, 0, 1], m[:, 1, 0], m[:, 1, 1], m[:, 2, 2] = c, -s, s, c, 1.0
-        return m
+        return _about_z(_scalar(r.angle, samples, frames) * scale)
     if r.kind == "euler":
         angles = np.stack([_scalar(v, samples, frames) for v in r.values], axis=1) * scale
-        return rot.matrix_from_quat(rot.quat_from_euler(angles, r.order))
+        return _matrix_entries(rot.quat_from_euler(angles, r.order))
     axis = np.stack([_scalar(v, samples, frames) for v in r.values], axis=1)
     angle = _scalar(r.angle, samples, frames) * scale
     zero = np.linalg.norm(axis, axis=1) == 0
     axis = np.where(zero[:, None], [0.0, 0.0, 1.0], axis)
     angle = np.where(zero, 0.0, angle)
-    return rot.matrix_from_quat(rot.quat_from_axis_angle(axis, angle))
+    return _matrix_entries(rot.quat_from_axis_angle(axis, angle))
 
 
-def _local(joint: Joint, samples: Mapping[str, Array], frames: int, angle_scale: float) -> Array:
-    t = _values(joint.translate, samples, frames, 3)
-    s = _values(joint.scale, samples, frames, 3)
+def _local(joint: Joint, samples: Mapping[str, Array], frames: int, angle_scale: float):  # type: ignore[no-untyped-def]
+    """``T · R · S`` as 3×3 entries ``R·S`` (columns scaled) and the translation."""
+    t = _entries(joint.translate, samples, 3, 0.0)
+    s = _entries(joint.scale, samples, 3, 1.0)
     if not isinstance(joint.scale, str) and len(joint.scale) == 1:
-        s[:, 1] = s[:, 2] = s[:, 0]
-    if not isinstance(joint.scale, str) and len(joint.scale) == 2:
-        s[:, 2] = 1.0
-    r = _rotation_matrices(joint.rotate, samples, frames, angle_scale)
-    m = np.zeros((frames, 4, 4))
-    m[:, :3, :3] = r * s[:, None, :]  # R · S: scale the columns
-    m[:, :3, 3] = t
-    m[:, 3, 3] = 1.0
-    return m
-
-
-def transform_points(world: Array, points: Array) -> Array:
-    """Points ``(P, 3)`` in a joint frame to world ``(F, P, 3)`` by transforms ``(F, 4, 4)``."""
-    return np.einsum("fij,pj->fpi", world[:, :3, :3], points) + world[:, None, :3, 3]
+        s = [s[0], s[0], s[0]]
+    r = _rotation(joint.rotate, samples, frames, angle_scale)
+    rs = [[_mul(r[i][c], s[c]) for c in range(3)] for i in range(3)]
+    return rs, t
 
 
 def joint_columns(clip, skeleton: Skeleton, t: Array) -> list[tuple[str, Array]]:  # type: ignore[no-untyped-def]
@@ -169,5 +248,6 @@ def joint_columns(clip, skeleton: Skeleton, t: Array) -> list[tuple[str, Array]]
     if len(t) == 0:
         return [(f"{j.name}.p{a}", t) for j in skeleton.joints for a in axes]
     samples = clip.sample(t, sorted(skeleton.channels_used()))
-    origins = skeleton.origins(skeleton.world(samples, len(t), clip.angle_scale))
-    return [(f"{j.name}.p{a}", origins[k, :, i]) for k, j in enumerate(skeleton.joints) for i, a in enumerate(axes)]
+    poses = skeleton.poses(samples, len(t), clip.angle_scale)
+    return [(f"{j.name}.p{a}", np.broadcast_to(poses[k].t[i], (len(t),))) for k, j in enumerate(skeleton.joints)
+            for i, a in enumerate(axes)]  # fmt: skip

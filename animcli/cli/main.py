@@ -160,7 +160,7 @@ def interpolate(clip: str, output: str | None, fps: float | None, step: float | 
         if fmt == "json":
             write_json(fh, header, blocks, precision)
         else:
-            write_delimited(fh, header, blocks, "," if fmt == "csv" else "\t", precision)
+            write_delimited(fh, header, blocks, "," if fmt == "csv" else "\t", precision, len(grid))
 
 
 @cli.command()
@@ -209,7 +209,7 @@ def convert(source: str, target: str, values: tuple[float, ...], radians: bool, 
       printf '0 0 90\\n0 90 0\\n' | animcli convert rpy axis-angle
     """
     from ..convert import convert_rows, parse_form
-    from ..output.table import number_formatter
+    from ..output.formatting import number_formatter
 
     try:
         src, dst = parse_form(source), parse_form(target)

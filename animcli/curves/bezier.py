@@ -16,7 +16,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .easing import solve_monotone_cubic, unit_cubic_bezier
+from .easing import solve_unit_bezier, unit_cubic_bezier
+from .timeline import Segments
 
 Array = NDArray[np.float64]
 
@@ -31,14 +32,18 @@ class BezierSegments:
     x2: Array
     y: Array  # (S, 4, D)
 
-    def evaluate(self, t: Array, seg: NDArray[np.intp], derivative: bool) -> Array:
-        """Values ``(M, D)`` (or d/dt) at times ``t (M,)`` inside segments ``seg (M,)``."""
-        t0 = self.times[seg]
-        length = self.times[seg + 1] - t0
-        u = np.clip((t - t0) / length, 0.0, 1.0)
-        x1, x2 = self.x1[seg], self.x2[seg]
-        s = solve_monotone_cubic(lambda s: unit_cubic_bezier(x1, x2, s), u)
-        y = self.y[seg]
+    def __post_init__(self) -> None:
+        self.lengths = np.diff(self.times)
+
+    def evaluate(self, t: Array, seg: Segments, derivative: bool) -> Array:
+        """Values ``(M, D)`` (or d/dt) at times ``t (M,)`` inside their segments."""
+        length = seg.take(self.lengths)
+        u = t - seg.take(self.times[:-1])
+        u /= length
+        np.clip(u, 0.0, 1.0, out=u)
+        x1, x2 = seg.take(self.x1), seg.take(self.x2)
+        s = solve_unit_bezier(x1, x2, u)
+        y = seg.take(self.y)
         r = (1.0 - s)[:, None]
         sc = s[:, None]
         if not derivative:

@@ -138,7 +138,7 @@ def solve_monotone_cubic(x_of: Callable[[Array], tuple[Array, Array]], target: A
 
     Vectorised safeguarded Newton: each step is Newton's where it stays inside the current
     bracket and bisection otherwise, so convergence is guaranteed; iteration stops once every
-    update is below 1e-13 (about six steps in practice).
+    update is below 1e-13.
     """
     lo = np.zeros_like(target)
     hi = np.ones_like(target)
@@ -152,13 +152,52 @@ def solve_monotone_cubic(x_of: Callable[[Array], tuple[Array, Array]], target: A
         hi = np.where(below, hi, s)
         with np.errstate(divide="ignore", invalid="ignore"):
             newton = s - f / dx
-        ok = (newton > lo) & (newton < hi) & np.isfinite(newton)
+        ok = (newton >= lo) & (newton <= hi) & np.isfinite(newton)
         s_new = np.where(ok, newton, 0.5 * (lo + hi))
         s_new = np.where(f == 0, s, s_new)
         done = np.max(np.abs(s_new - s), initial=0.0) < 1e-13
         s = s_new
         if done:
             break
+    return s
+
+
+NEWTON_STEPS = 8
+TOLERANCE = 1e-13
+
+
+def solve_unit_bezier(x1: float | Array, x2: float | Array, u: Array) -> Array:
+    """``s`` with ``x(s) = u`` for the unit Bézier ``x(s) = 3(1-s)²s·x1 + 3(1-s)s²·x2 + s³``,
+    ``x1, x2 ∈ [0, 1]`` (so ``x`` is monotone); to ``1e-13`` in ``s``.
+
+    Plain Newton in the power basis ``x(s) = ((a3 s + a2) s + a1) s`` from ``s = u``, kept in
+    ``[0, 1]``: a few cheap steps for nearly every sample. The few that have not converged by
+    then (a flat spot where x'(s) = 0) finish with the bracketing solver.
+    """
+    a1 = 3.0 * np.asarray(x1, dtype=np.float64)
+    a2 = 3.0 * np.asarray(x2, dtype=np.float64) - 2.0 * a1
+    a3 = 1.0 + a1 - 3.0 * np.asarray(x2, dtype=np.float64)
+    b2, b3 = 2.0 * a2, 3.0 * a3
+    s = np.clip(u, 0.0, 1.0)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        for _ in range(NEWTON_STEPS):
+            x = ((a3 * s + a2) * s + a1) * s
+            x -= u
+            dx = (b3 * s + b2) * s + a1
+            x /= dx
+            s -= x
+            np.clip(s, 0.0, 1.0, out=s)
+            if np.max(np.abs(x)) < TOLERANCE:  # a NaN step never passes
+                return s
+        x = ((a3 * s + a2) * s + a1) * s - u
+        dx = (b3 * s + b2) * s + a1
+        step = x / dx
+    bad = ~(np.abs(step) < TOLERANCE)
+    if np.any(bad):
+        rows = np.nonzero(bad)[0]
+        c1 = np.broadcast_to(x1, u.shape)[rows]
+        c2 = np.broadcast_to(x2, u.shape)[rows]
+        s[rows] = solve_monotone_cubic(lambda v: unit_cubic_bezier(c1, c2, v), u[rows])
     return s
 
 
@@ -171,7 +210,7 @@ def css_cubic_bezier(
     parameters may be arrays broadcasting with ``u`` (one curve per sample).
     """
     u = np.asarray(u, dtype=np.float64)
-    s = solve_monotone_cubic(lambda s: unit_cubic_bezier(x1, x2, s), u)
+    s = solve_unit_bezier(x1, x2, u)
     y, dy = unit_cubic_bezier(y1, y2, s)
     _, dx = unit_cubic_bezier(x1, x2, s)
     with np.errstate(divide="ignore", invalid="ignore"):

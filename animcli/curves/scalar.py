@@ -110,6 +110,10 @@ class ScalarChannel:
         self._any_special = bool(np.any(self._special))
         self._all_linear = all(m == "linear" for m in seg_modes)
         self._knots = t[:-1].copy()
+        self._lengths = np.diff(t)
+        self._spans = np.diff(p, axis=0)
+        one = set(seg_modes)
+        self._one_special = seg_modes[0] if len(one) == 1 and self._any_special else None
         self._bezier: BezierSegments | None = None
         if "bezier" in seg_modes:
             cr = slope_rules.catmull_rom(t, p)
@@ -226,6 +230,8 @@ class ScalarChannel:
         return pin_ends(out, t, times, p[0], p[-1], seg, derivative, hold_ends)
 
     def _segment_values(self, t: Array, seg: Segments, derivative: bool) -> Array:
+        if self._one_special is not None:  # no polynomial segments at all
+            return self._special_mode(self._one_special, t, seg, derivative)
         s = t - seg.take(self._knots)
         s = s[:, None]
         c3, c2, c1 = seg.take(self._coef[:, 3]), seg.take(self._coef[:, 2]), seg.take(self._coef[:, 1])
@@ -244,33 +250,35 @@ class ScalarChannel:
             c3 += seg.take(self._coef[:, 0])
             out = c3
         if self._any_special:
-            self._special_segments(t, seg.index, out, derivative)
+            self._special_segments(t, seg, out, derivative)
         return out
 
-    def _special_segments(self, t: Array, i: NDArray[np.intp], out: Array, derivative: bool) -> None:
-        times, p = self.times, self.values
+    def _special_segments(self, t: Array, seg: Segments, out: Array, derivative: bool) -> None:
+        i = seg.index
         special = self._special[i]
         if not np.any(special):
             return
         idx = np.nonzero(special)[0]
         codes = self._mode_code[i[idx]]
         for code in np.unique(codes):
-            mode = SCALAR_MODES[code]
-            sel = idx[codes == code]
-            sj = i[sel]
-            if mode == "bezier":
-                assert self._bezier is not None
-                out[sel] = self._bezier.evaluate(t[sel], sj, derivative)
-                continue
-            h = times[sj + 1] - times[sj]
-            u = np.clip((t[sel] - times[sj]) / h, 0.0, 1.0)
-            if mode == "cubic-bezier":
-                c = self._css[sj]
-                e, de = css_cubic_bezier(c[:, 0], c[:, 1], c[:, 2], c[:, 3], u)
-            else:
-                e, de = ease(mode, u)
-            span = p[sj + 1] - p[sj]
-            out[sel] = span * (de / h)[:, None] if derivative else p[sj] + span * e[:, None]
+            rows = idx[codes == code]
+            out[rows] = self._special_mode(SCALAR_MODES[code], t[rows], seg.subset(rows), derivative)
+
+    def _special_mode(self, mode: str, t: Array, seg: Segments, derivative: bool) -> Array:
+        """Values ``(m, D)`` of easing, CSS cubic-bezier or Bezier-handle segments."""
+        p = self.values
+        if mode == "bezier":
+            assert self._bezier is not None
+            return self._bezier.evaluate(t, seg, derivative)
+        h = seg.take(self._lengths)
+        u = np.clip((t - seg.take(self._knots)) / h, 0.0, 1.0)
+        if mode == "cubic-bezier":
+            c = seg.take(self._css)
+            e, de = css_cubic_bezier(c[:, 0], c[:, 1], c[:, 2], c[:, 3], u)
+        else:
+            e, de = ease(mode, u)
+        span = seg.take(self._spans)
+        return span * (de / h)[:, None] if derivative else seg.take(p[:-1]) + span * e[:, None]
 
     def _css_params(self, j: int) -> tuple[float, float, float, float]:
         b = self.options[j].get("bezier", (0.25, 0.1, 0.25, 1.0))

@@ -94,7 +94,7 @@ def pchip(t: Array, p: Array) -> Array:
     w1 = (2 * h[1:] + h[:-1])[:, None]
     w2 = (h[1:] + 2 * h[:-1])[:, None]
     flat = (np.sign(m[1:]) != np.sign(m[:-1])) | (m[1:] == 0) | (m[:-1] == 0)
-    with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
         whmean = (w1 / m[:-1] + w2 / m[1:]) / (w1 + w2)
         inner = np.where(flat, 0.0, 1.0 / whmean)
     d = np.empty_like(p)

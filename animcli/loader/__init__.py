@@ -14,7 +14,6 @@ from ..clip import Clip
 from ..errors import ClipError, ClipWarning
 from . import nodes as N
 from .channels import ParsedChannel, RotationInfo, parse_channel
-from .skeleton_node import parse_render, parse_skeleton
 
 TOP_FIELDS = ("animcli", "name", "fps", "units", "start", "end", "channels", "skeleton", "render")
 NAME_RE = re.compile(r"[A-Za-z_][A-Za-z0-9_-]*\Z")
@@ -105,9 +104,15 @@ def _loads(raw: str | bytes, source: str) -> Clip:
     if start > end:
         end = start
     channels = {k: p.channel for k, p in parsed.items()}
-    skeleton = parse_skeleton(top["skeleton"], ctx, channels) if "skeleton" in top else None
-    joint_names = [j.name for j in skeleton.joints] if skeleton is not None else None
-    render: dict[str, Any] = parse_render(top["render"], ctx, joint_names) if "render" in top else {}
+    skeleton = None
+    render: dict[str, Any] = {}
+    if "skeleton" in top or "render" in top:
+        from .skeleton_node import parse_render, parse_skeleton
+
+        if "skeleton" in top:
+            skeleton = parse_skeleton(top["skeleton"], ctx, channels)
+        if "render" in top:
+            render = parse_render(top["render"], ctx, [j.name for j in skeleton.joints] if skeleton else None)
     clip = Clip(
         channels=channels,
         name=name,

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import contextlib
 import os
-import tempfile
 from collections.abc import Iterator
 from typing import IO
 
@@ -20,6 +19,8 @@ def atomic_file(path: str, mode: str = "w") -> Iterator[IO]:
     On any failure (an exception, Ctrl-C) the temporary file is removed and an existing
     ``path`` is left untouched.
     """
+    import tempfile  # only commands that write files pay for it
+
     folder = os.path.dirname(os.path.abspath(path))
     if not os.path.isdir(folder):
         raise OutputError(f"{path}: folder {folder} does not exist")

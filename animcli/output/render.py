@@ -47,7 +47,7 @@ def frames(scene: Scene) -> Iterator[object]:
         sequence = order[f] if order is not None else range(len(scene.items))
         for k in sequence:
             _draw_item(draw, scene.items[k], f, ss, lw, colors, outlines, font)
-        yield image.resize((width, height), Image.Resampling.BOX)
+        yield image.reduce(ss)  # the mean of each ss × ss block
 
 
 def _draw_item(draw, item: Item, f: int, ss: int, lw: int, colors, outlines, font) -> None:  # type: ignore[no-untyped-def]
@@ -92,25 +92,33 @@ def palette_for(scene: Scene) -> NDArray[np.uint8]:
     return np.clip(np.round(np.array(colors)), 0, 255).astype(np.uint8)[:256]
 
 
-def lookup_table(palette: NDArray[np.uint8], bits: int = 6) -> NDArray[np.uint8]:
-    """Nearest palette index for every colour quantised to ``bits`` per channel."""
-    n = 1 << bits
-    levels = (np.arange(n) * 255 / (n - 1)).astype(np.float32)
-    grid = np.stack(np.meshgrid(levels, levels, levels, indexing="ij"), axis=-1).reshape(-1, 3)
-    pal = palette.astype(np.float32)
-    out = np.empty(len(grid), dtype=np.uint8)
-    for a in range(0, len(grid), 16384):
-        d = ((grid[a : a + 16384, None, :] - pal[None]) ** 2).sum(axis=-1)
-        out[a : a + 16384] = np.argmin(d, axis=1)
-    return out.reshape(n, n, n)
+class PaletteMap:
+    """Maps RGB frames to palette indices through a lookup table over colours quantised to 6 bits
+    per channel, filled only for the colours that occur (antialiased frames have a few hundred)."""
 
+    BITS = 6
 
-def to_palette(image: object, lut: NDArray[np.uint8], bits: int = 6) -> NDArray[np.uint8]:
-    rgb = np.asarray(image)
-    shift = 8 - bits
-    q = (rgb.astype(np.uint16) + (1 << (shift - 1))) >> shift if shift else rgb
-    q = np.minimum(q, (1 << bits) - 1)
-    return lut[q[..., 0], q[..., 1], q[..., 2]]
+    def __init__(self, palette: NDArray[np.uint8]) -> None:
+        self.palette = palette.astype(np.int32)
+        self.table = np.full(1 << (3 * self.BITS), -1, dtype=np.int16)
+
+    def __call__(self, image: object) -> NDArray[np.uint8]:
+        rgb = np.asarray(image)
+        shift = 8 - self.BITS
+        q = rgb >> shift
+        codes = (q[..., 0].astype(np.int32) << (2 * self.BITS)) | (q[..., 1].astype(np.int32) << self.BITS) | q[..., 2]
+        index = self.table[codes]
+        missing = index < 0
+        if np.any(missing):
+            new = np.unique(codes[missing])
+            # the colour at the centre of each quantisation cell
+            half = 1 << (shift - 1)
+            centre = np.stack(((new >> (2 * self.BITS)) & 63, (new >> self.BITS) & 63, new & 63), axis=1)
+            centre = (centre << shift) + half
+            d = ((centre[:, None, :] - self.palette[None]) ** 2).sum(axis=-1)
+            self.table[new] = np.argmin(d, axis=1)
+            index = self.table[codes]
+        return index.astype(np.uint8)
 
 
 # --- writers --------------------------------------------------------------------------------
@@ -121,12 +129,12 @@ def write_gif(scene: Scene, path: str, fps: float, progress: Progress | None = N
     from PIL import Image
 
     palette = palette_for(scene)
-    lut = lookup_table(palette)
+    to_index = PaletteMap(palette)
     flat = palette.reshape(-1).tolist()
     flat += [0] * (768 - len(flat))
     images = []
     for k, frame in enumerate(frames(scene)):
-        p = Image.fromarray(to_palette(frame, lut), mode="P")
+        p = Image.fromarray(to_index(frame), mode="P")
         p.putpalette(flat)
         images.append(p)
         if progress:

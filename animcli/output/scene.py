@@ -14,7 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..clip import Clip
-from ..skeleton import Joint, Rotate, Shape, Skeleton, transform_points
+from ..skeleton import Joint, Pose, Rotate, Shape, Skeleton
 
 Array = NDArray[np.float64]
 
@@ -115,9 +115,9 @@ def build_scene(clip: Clip, times: Array, settings: Settings) -> Scene:
     skeleton = clip.skeleton or orientation_skeleton(clip)
     frames = len(times)
     samples = clip.sample(times, sorted(skeleton.channels_used()))
-    world = skeleton.world(samples, frames, clip.angle_scale)  # (J, F, 4, 4)
-    origins = world[..., :3, 3]
-    geometry = _world_geometry(skeleton, world)
+    poses = skeleton.poses(samples, frames, clip.angle_scale)
+    origins = np.stack([p.origin() for p in poses])  # (J, F, 3)
+    geometry = _world_geometry(skeleton, poses)
     all_points = np.concatenate([g[1].reshape(-1, 3) for g in geometry] + [origins.reshape(-1, 3)])
     if skeleton.dim == 2:
         project = _flat
@@ -133,7 +133,7 @@ def build_scene(clip: Clip, times: Array, settings: Settings) -> Scene:
         screen_items.append(("line", s, GRID_COLOR, np.full(frames, -np.inf), None, None, None, ""))
     for joint_index, pts, shape in geometry:
         joint = skeleton.joints[joint_index]
-        screen_items += _shape_items(joint, shape, pts, world[joint_index], project, skeleton.dim)
+        screen_items += _shape_items(joint, shape, pts, poses[joint_index].matrices(), project, skeleton.dim)
     for k, joint in enumerate(skeleton.joints):
         s, d = project(origins[k][:, None, :])
         screen_items.append(("dot", s, _darker(joint.color), d[:, 0] + 1e-6, np.full(frames, 1.0), None, None, ""))
@@ -190,7 +190,7 @@ def _flat(p: Array) -> tuple[Array, Array]:
     return p[..., :2].copy(), np.zeros(p.shape[:-1])
 
 
-def _world_geometry(skeleton: Skeleton, world: Array) -> list[tuple[int, Array, Shape]]:
+def _world_geometry(skeleton: Skeleton, poses: list[Pose]) -> list[tuple[int, Array, Shape]]:
     """Each shape's defining points in world coordinates ``(F, P, 3)``."""
     out = []
     for k, joint in enumerate(skeleton.joints):
@@ -202,7 +202,7 @@ def _world_geometry(skeleton: Skeleton, world: Array) -> list[tuple[int, Array, 
                 local = shape.at + np.array([[x, y, z] for x in (-w, w) for y in (-h, h) for z in (-d, d)])
             else:
                 local = shape.at[None, :]
-            out.append((k, transform_points(world[k], local), shape))
+            out.append((k, poses[k].apply(local), shape))
     return out
 
 

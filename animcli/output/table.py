@@ -7,7 +7,6 @@ so a long table streams to a pipe and never sits whole in memory.
 
 from __future__ import annotations
 
-import json
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from typing import IO
@@ -17,6 +16,7 @@ from numpy.typing import NDArray
 
 from .. import rotations as rot
 from ..clip import Clip
+from .formatting import formatted_blocks, number_formatter
 
 Array = NDArray[np.float64]
 CHUNK = 65536
@@ -129,30 +129,19 @@ class TableSpec:
             yield np.concatenate(blocks, axis=1) if blocks else np.zeros((len(t), 0))
 
 
-def number_formatter(precision: int | None) -> Callable[[float], str]:
-    """``repr`` (shortest round trip) or ``precision`` significant digits."""
-    if precision is None:
-        return float.__repr__
-    spec = f".{precision}g"
-    return lambda x: format(x, spec)
-
-
-def write_delimited(fh: IO[str], header: list[str], blocks: Iterable[Array], sep: str, precision: int | None) -> None:
-    """CSV (``sep=","``) or TSV rows, written block by block."""
-    fmt = number_formatter(precision)
+def write_delimited(fh: IO[str], header: list[str], blocks: Iterable[Array], sep: str, precision: int | None,
+                    expected_rows: int = 0) -> None:  # fmt: skip
+    """CSV (``sep=","``) or TSV rows, written block by block (each block flushed, for pipes)."""
     fh.write(sep.join(header) + "\n")
-    for block in blocks:
-        if not len(block):
-            continue
-        # + 0.0 turns -0.0 into 0.0
-        cols = [list(map(fmt, col)) for col in (block.T + 0.0).tolist()]
-        fh.write("\n".join(map(sep.join, zip(*cols, strict=True))))
-        fh.write("\n")
+    for text in formatted_blocks(blocks, sep, precision, expected_rows):
+        fh.write(text)
         fh.flush()
 
 
 def write_json(fh: IO[str], header: list[str], blocks: Iterable[Array], precision: int | None) -> None:
     """One object with an array per column; non-finite numbers (an infinite slope) as null."""
+    import json
+
     fmt = number_formatter(precision)
     data = [b for b in blocks if len(b)]
     table = np.concatenate(data) if data else np.zeros((0, len(header)))

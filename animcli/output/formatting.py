@@ -1,0 +1,68 @@
+"""Numbers to text, fast: shortest round-trip (``repr``) or fixed significant digits.
+
+CPython's shortest-repr formatting costs about twice a ``%.17g``; for long tables the rows
+of alternate blocks are formatted by one helper process (forked, so it starts in
+milliseconds) while this process samples and formats the others, so both cores work. Blocks
+come back in order, so output still streams.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Iterator
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+PARALLEL_ROWS = 100_000  # below this a helper process is not worth starting
+
+
+def number_formatter(precision: int | None) -> Callable[[float], str]:
+    """``repr`` (shortest round trip) or ``precision`` significant digits."""
+    if precision is None:
+        return float.__repr__
+    spec = f".{precision}g"
+    return lambda x: format(x, spec)
+
+
+def format_block(block: NDArray[np.float64], sep: str, precision: int | None) -> str:
+    """Rows of ``block (m, C)`` as text lines, each ending in a newline; ``-0.0`` is written ``0.0``."""
+    fmt = number_formatter(precision)
+    rows = (block + 0.0).tolist()
+    return "\n".join([sep.join(map(fmt, r)) for r in rows]) + "\n" if rows else ""
+
+
+def _format_task(args: tuple[Any, str, int | None]) -> str:
+    return format_block(*args)
+
+
+def formatted_blocks(blocks: Iterable[NDArray[np.float64]], sep: str, precision: int | None,
+                     expected_rows: int = 0) -> Iterator[str]:  # fmt: skip
+    """Text of each block, in order; alternate blocks go to a helper process for long tables."""
+    ctx = _fork_context() if expected_rows >= PARALLEL_ROWS else None
+    if ctx is None:
+        for block in blocks:
+            yield format_block(block, sep, precision)
+        return
+    with ctx.Pool(1) as pool:
+        it = iter(blocks)
+        for first in it:
+            second = next(it, None)
+            # the helper formats the second block of each pair while this process does the first
+            job = pool.apply_async(_format_task, ((second, sep, precision),)) if second is not None else None
+            yield format_block(first, sep, precision)
+            if job is not None:
+                yield job.get()
+
+
+def _result(item: Any) -> str:
+    return item if isinstance(item, str) else item.get()
+
+
+def _fork_context() -> Any:
+    import multiprocessing  # only long tables pay for it
+
+    try:
+        return multiprocessing.get_context("fork")
+    except ValueError:  # no fork on this platform
+        return None

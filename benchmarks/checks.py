@@ -1,0 +1,48 @@
+"""The performance issue's checks that are limits, not ratios."""
+
+from __future__ import annotations
+
+import os
+import resource
+import subprocess
+import sys
+import time
+from collections.abc import Iterator
+
+import numpy as np
+
+STREAM_SAMPLES = 20_000_000
+BIG_KEYS = 200_000
+
+
+def checks(folder: str) -> Iterator[str]:
+    clip = os.path.join(folder, "stream.yaml")
+    with open(clip, "w") as fh:
+        fh.write("channels:\n  x: {interp: natural, keys: [[0, 0], [1, 5], [2, -3], [3, 1]]}\n"
+                 "  r: {interp: squad, keys: [{t: 0, quat: [1, 0, 0, 0]}, {t: 3, euler: [90, 10, 0]}]}\n")  # fmt: skip
+    cmd = [sys.executable, "-c", "from animcli.cli import main; main()", "interpolate", clip,
+           "--samples", str(STREAM_SAMPLES)]  # fmt: skip
+    t0 = time.perf_counter()
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE)
+    assert proc.stdout is not None
+    proc.stdout.readline()
+    proc.stdout.readline()
+    first = time.perf_counter() - t0
+    rows = sum(1 for _ in proc.stdout)
+    proc.wait()
+    total = time.perf_counter() - t0
+    peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
+    ok = peak < 300 and rows + 1 == STREAM_SAMPLES
+    yield (f"streaming: --samples {STREAM_SAMPLES:,} -> {rows + 1:,} rows in {total:.1f} s, first row after "
+           f"{first:.2f} s, peak memory {peak:.0f} MB (limit 300 MB) {'ok' if ok else 'MISS'}")  # fmt: skip
+
+    big = os.path.join(folder, "big.yaml")
+    t = np.cumsum(np.random.default_rng(0).uniform(0.01, 0.1, BIG_KEYS))
+    with open(big, "w") as fh:
+        fh.write("channels:\n  x:\n    interp: catmull-rom\n    keys:\n")
+        fh.writelines(f"      - [{a!r}, {b!r}]\n" for a, b in zip(t, np.sin(t), strict=True))
+    cmd = [sys.executable, "-c", "from animcli.cli import main; main()", "check", big]
+    t0 = time.perf_counter()
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    took = time.perf_counter() - t0
+    yield f"a clip of {BIG_KEYS:,} keys loads and checks in {took:.2f} s (limit 5 s) {'ok' if took < 5 else 'MISS'}"

@@ -1,0 +1,129 @@
+"""Writing tables, rendering the arm, and starting the command."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+import animcli
+from animcli.output.table import write_delimited
+
+from .harness import Case
+
+ROOT = Path(__file__).resolve().parent.parent
+ROWS, COLS = 1_000_000, 8
+STARTUP_REPEATS = 15
+
+
+def csv_case(rng: np.random.Generator, folder: str) -> Case:
+    table = rng.normal(size=(ROWS, COLS)) * 10.0 ** rng.integers(-3, 4, size=(ROWS, COLS))
+    header = [f"c{i}" for i in range(COLS)]
+    ours_path, theirs_path = os.path.join(folder, "ours.csv"), os.path.join(folder, "savetxt.csv")
+
+    def ours() -> None:
+        with open(ours_path, "w", newline="") as fh:
+            write_delimited(fh, header, (table[a : a + 65536] for a in range(0, ROWS, 65536)), ",", None, ROWS)
+
+    def theirs() -> None:
+        np.savetxt(theirs_path, table, fmt="%.17g", delimiter=",", header=",".join(header), comments="")
+
+    ours()
+    back = np.loadtxt(ours_path, delimiter=",", skiprows=1, max_rows=20000)
+    assert np.array_equal(back, table[:20000]), "CSV must round-trip exactly"
+    return Case("CSV 1e6 x 8, exact round trip", "numpy.savetxt(fmt='%.17g')", ours, theirs, 1.0)
+
+
+def render_case(folder: str) -> Case:
+    from animcli.output.render import write_gif
+    from animcli.output.scene import Settings, build_scene
+
+    clip = animcli.load(ROOT / "examples" / "arm.yaml")
+    times = np.linspace(clip.start, clip.end, 301)
+    size = (256, 256)
+
+    def ours() -> None:
+        scene = build_scene(clip, times, Settings.from_clip(clip, size=size))
+        write_gif(scene, os.path.join(folder, "ours.gif"), 30.0)
+
+    scene = build_scene(clip, times, Settings.from_clip(clip, size=size))
+
+    def theirs() -> None:
+        matplotlib_gif(scene, os.path.join(folder, "mpl.gif"))
+
+    return Case("render arm, 301 frames 256x256", "matplotlib FuncAnimation + PillowWriter", ours, theirs, 4.0)
+
+
+def matplotlib_gif(scene, path: str) -> None:  # type: ignore[no-untyped-def]
+    """The same figure drawn the usual way: one figure, artists updated per frame."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.animation import FuncAnimation, PillowWriter
+    from matplotlib.patches import Circle
+
+    width, height = scene.size
+    fig = plt.figure(figsize=(width / 100, height / 100), dpi=100)
+    ax = fig.add_axes((0, 0, 1, 1))
+    ax.set_xlim(0, width)
+    ax.set_ylim(height, 0)
+    ax.set_axis_off()
+    artists = []
+    for item in scene.items:
+        if item.kind == "line":
+            (a,) = ax.plot([], [], color=item.color, lw=scene.line_width * 0.75, solid_capstyle="round")
+        elif item.kind == "circle":
+            a = Circle((0, 0), 1, fill=False, color=item.color, lw=scene.line_width * 0.75)
+            ax.add_patch(a)
+        elif item.kind == "dot":
+            (a,) = ax.plot([], [], "o", color=item.color, ms=4)
+        else:
+            a = None
+        artists.append(a)
+    (trail,) = ax.plot([], [], color="#f0a030", lw=1)
+
+    def update(f: int) -> list:
+        for item, a in zip(scene.items, artists, strict=True):
+            if a is None:
+                continue
+            if item.kind == "circle":
+                a.center = tuple(item.points[f, 0])
+                a.set_radius(float(item.radius[f]))
+            else:
+                a.set_data(item.points[f, :, 0], item.points[f, :, 1])
+        if scene.trail is not None:
+            trail.set_data(scene.trail[: f + 1, 0], scene.trail[: f + 1, 1])
+        return [a for a in artists if a is not None]
+
+    anim = FuncAnimation(fig, update, frames=scene.frames, blit=False)
+    anim.save(path, writer=PillowWriter(fps=30))
+    plt.close(fig)
+
+
+def startup_case(folder: str) -> Case:
+    clip = os.path.join(folder, "three.yaml")
+    Path(clip).write_text("channels: {x: {keys: [[0, 0], [1, 5], [2, 0]]}}\n")
+    animcli_cmd = [sys.executable, "-c", "from animcli.cli import main; main()", "interpolate", clip]
+    import_cmd = [sys.executable, "-c", "import numpy, yaml, click"]
+
+    # both with bytecode caching, as after any normal install (some shells turn it off)
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+
+    def ours() -> None:
+        subprocess.run(animcli_cmd, check=True, stdout=subprocess.DEVNULL, env=env)
+
+    def theirs() -> None:
+        subprocess.run(import_cmd, check=True, env=env)
+
+    # a ratio >= 1/1.3 means our start-up is at most 1.3x the bare imports
+    return Case("start-up: interpolate a 3-key clip", "python -c 'import numpy, yaml, click'", ours, theirs,
+                1 / 1.3)  # fmt: skip
+
+
+def tempdir() -> tempfile.TemporaryDirectory:  # type: ignore[type-arg]
+    return tempfile.TemporaryDirectory(prefix="animcli-bench-")
