@@ -13,6 +13,7 @@ from .errors import ClipWarning
 
 OVERSHOOT_MODES = ("catmull-rom", "natural", "akima", "hermite", "tcb", "bezier")
 SAMPLES_PER_SEGMENT = 64
+MAX_CHECK_SAMPLES = 1_000_000
 NEAR_LOCK = np.deg2rad(1.0)
 
 
@@ -40,9 +41,11 @@ def clip_warnings(clip: Clip) -> list[ClipWarning]:
 
 
 def _dense_times(key_times: np.ndarray) -> np.ndarray:
+    """Times that resolve each segment's shape: 64 a segment, fewer for very many keys."""
     if len(key_times) < 2:
         return key_times.copy()
-    u = np.linspace(0.0, 1.0, SAMPLES_PER_SEGMENT, endpoint=False)
+    per_segment = int(np.clip(MAX_CHECK_SAMPLES // len(key_times), 8, SAMPLES_PER_SEGMENT))
+    u = np.linspace(0.0, 1.0, per_segment, endpoint=False)
     t = (key_times[:-1, None] + np.diff(key_times)[:, None] * u).ravel()
     return np.append(t, key_times[-1])
 

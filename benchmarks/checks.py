@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import os
-import resource
 import subprocess
 import sys
 import time
@@ -29,9 +28,10 @@ def checks(folder: str) -> Iterator[str]:
     proc.stdout.readline()
     first = time.perf_counter() - t0
     rows = sum(1 for _ in proc.stdout)
-    proc.wait()
+    _, _, usage = os.wait4(proc.pid, 0)  # this child's own peak, not the largest of all children
+    proc.returncode = 0
     total = time.perf_counter() - t0
-    peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
+    peak = usage.ru_maxrss / 1024
     ok = peak < 300 and rows + 1 == STREAM_SAMPLES
     yield (f"streaming: --samples {STREAM_SAMPLES:,} -> {rows + 1:,} rows in {total:.1f} s, first row after "
            f"{first:.2f} s, peak memory {peak:.0f} MB (limit 300 MB) {'ok' if ok else 'MISS'}")  # fmt: skip
@@ -40,7 +40,7 @@ def checks(folder: str) -> Iterator[str]:
     t = np.cumsum(np.random.default_rng(0).uniform(0.01, 0.1, BIG_KEYS))
     with open(big, "w") as fh:
         fh.write("channels:\n  x:\n    interp: catmull-rom\n    keys:\n")
-        fh.writelines(f"      - [{a!r}, {b!r}]\n" for a, b in zip(t, np.sin(t), strict=True))
+        fh.writelines(f"      - [{float(a)!r}, {float(b)!r}]\n" for a, b in zip(t, np.sin(t), strict=True))
     cmd = [sys.executable, "-c", "from animcli.cli import main; main()", "check", big]
     t0 = time.perf_counter()
     subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)

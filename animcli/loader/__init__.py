@@ -38,7 +38,8 @@ def load(path: str | os.PathLike[str]) -> Clip:
 def loads(text: str | bytes, source: str = "<clip>") -> Clip:
     """Parse clip text (``str`` or UTF-8 ``bytes``)."""
     try:
-        return _loads(text, source)
+        with N.collector_paused():
+            return _loads(text, source)
     except ClipError:
         raise
     except (RecursionError, MemoryError):

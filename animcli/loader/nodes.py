@@ -7,23 +7,41 @@ expansion and nesting depth are bounded so a hostile file fails fast with a clea
 
 from __future__ import annotations
 
+import contextlib
+import gc
 import math
+from collections.abc import Iterator
 from dataclasses import dataclass
+from typing import Any
 
 import yaml
 
 from ..errors import ClipError, suggestion
 
-try:
-    _Loader: type = yaml.CSafeLoader
-except AttributeError:  # pragma: no cover - libyaml missing
-    _Loader = yaml.SafeLoader
+_Base: type = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 
-MAX_NODES = 2_000_000  # nodes visited after alias expansion
+MAX_NODES = 2_000_000  # nodes after alias expansion
 MAX_DEPTH = 64
-STANDARD_TAGS = {
-    "tag:yaml.org,2002:" + t for t in ("str", "int", "float", "bool", "null", "seq", "map", "timestamp", "binary")
-}
+TAG = "tag:yaml.org,2002:"
+STANDARD_TAGS = {TAG + t for t in ("str", "int", "float", "bool", "null", "seq", "map", "timestamp", "binary")}
+_NULLS = {"", "~", "null", "Null", "NULL"}
+_NUMBER_TAGS = {TAG + "int", TAG + "float"}
+_BOOLS = {v for w in ("yes", "no", "true", "false", "on", "off") for v in (w, w.capitalize(), w.upper())}
+
+
+class _Loader(_Base):  # type: ignore[misc, valid-type]
+    """The safe loader with a lean resolver: plain scalars are null, bool or text; numbers are
+    read by ``number`` (PyYAML's regular-expression resolver dominated load time)."""
+
+    def resolve(self, kind, value, implicit):  # type: ignore[no-untyped-def]
+        if kind is yaml.ScalarNode:
+            if implicit[0]:
+                if value in _NULLS:
+                    return TAG + "null"
+                if value in _BOOLS:
+                    return TAG + "bool"
+            return TAG + "str"
+        return TAG + ("seq" if kind is yaml.SequenceNode else "map")
 
 
 @dataclass
@@ -40,15 +58,27 @@ class Ctx:
         return ClipError(message, file=self.file, line=line, col=col, where=where)
 
 
-def compose(text: str, ctx: Ctx) -> yaml.Node | None:
-    """The document's root node (``None`` for an empty document)."""
-    _check_depth(text, ctx)
+@contextlib.contextmanager
+def collector_paused() -> Iterator[None]:
+    """Pause the cyclic garbage collector: building many small objects (nodes, keys) triggers it
+    over and over, which made large clips load several times slower; they hold no cycles."""
+    was_on = gc.isenabled()
+    gc.disable()
     try:
-        loader = _Loader(text)
-        try:
-            node = loader.get_single_node()
-        finally:
-            loader.dispose()
+        yield
+    finally:
+        if was_on:
+            gc.enable()
+
+
+def compose(text: str, ctx: Ctx) -> yaml.Node | None:
+    """The document's root node (``None`` for an empty document).
+
+    Nodes are built here from libyaml's event stream rather than by PyYAML's composer: that
+    is several times faster for large clips, and it checks tags and nesting depth as it goes.
+    """
+    try:
+        root, aliased = _compose_events(_Loader(text), ctx)
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         problem = exc.problem or exc.context or "invalid YAML"
@@ -57,43 +87,117 @@ def compose(text: str, ctx: Ctx) -> yaml.Node | None:
         raise ClipError(f"YAML syntax: {problem}", file=ctx.file, line=line, col=col) from None
     except yaml.YAMLError as exc:
         raise ClipError(f"YAML: {exc}", file=ctx.file) from None
-    except RecursionError:
-        raise ClipError(f"nesting deeper than {MAX_DEPTH} levels", file=ctx.file) from None
-    if node is not None:
-        _check_tree(node, ctx, "", 0)
-    return node
+    if root is not None and aliased:
+        _check_size(root, ctx)
+    return root
 
 
-def _check_depth(text: str, ctx: Ctx) -> None:
-    """Refuse flow-style nesting deeper than ``MAX_DEPTH`` before the parser recurses into it."""
-    depth = 0
-    line = 1
-    for ch in text:
-        if ch in "[{":
-            depth += 1
-            if depth > MAX_DEPTH:
-                raise ClipError(f"nesting deeper than {MAX_DEPTH} levels", file=ctx.file, line=line)
-        elif ch in "]}":
-            depth = max(0, depth - 1)
-        elif ch == "\n":
-            line += 1
+def _compose_events(loader: Any, ctx: Ctx) -> tuple[yaml.Node | None, bool]:
+    events = yaml.events
+    scalar, alias = events.ScalarEvent, events.AliasEvent
+    seq_start, map_start = events.SequenceStartEvent, events.MappingStartEvent
+    seq_end, map_end = events.SequenceEndEvent, events.MappingEndEvent
+    anchors: dict[str, yaml.Node] = {}
+    stack: list[list[Any]] = []  # [collection node, pending mapping key or None]
+    root: yaml.Node | None = None
+    documents = 0
+    aliased = False
+    try:
+        while loader.check_event():
+            ev = loader.get_event()
+            kind = type(ev)
+            if kind is scalar:
+                tag = ev.tag
+                if tag is None or tag == "!":
+                    tag = loader.resolve(yaml.ScalarNode, ev.value, ev.implicit)
+                node: yaml.Node = yaml.ScalarNode(tag, ev.value, ev.start_mark, ev.end_mark, style=ev.style)
+            elif kind is seq_start or kind is map_start:
+                tag = ev.tag
+                if tag is None or tag == "!":
+                    tag = TAG + ("seq" if kind is seq_start else "map")
+                cls = yaml.SequenceNode if kind is seq_start else yaml.MappingNode
+                node = cls(tag, [], ev.start_mark, None, flow_style=ev.flow_style)
+            elif kind is seq_end or kind is map_end:
+                done = stack.pop()[0]
+                done.end_mark = ev.end_mark
+                if not stack:
+                    root = done
+                continue
+            elif kind is alias:
+                if ev.anchor not in anchors:
+                    raise ClipError(f"alias *{ev.anchor} names no anchor", file=ctx.file,
+                                    line=ev.start_mark.line + 1, col=ev.start_mark.column + 1)  # fmt: skip
+                aliased = True
+                _place(stack, anchors[ev.anchor])
+                if not stack:
+                    root = anchors[ev.anchor]
+                continue
+            else:
+                if kind is events.DocumentStartEvent:
+                    documents += 1
+                    if documents > 1:
+                        raise ClipError("expected one YAML document, found more", file=ctx.file,
+                                        line=ev.start_mark.line + 1, col=ev.start_mark.column + 1)  # fmt: skip
+                continue
+            if len(stack) >= MAX_DEPTH:
+                raise ctx.error(node, "", f"nesting deeper than {MAX_DEPTH} levels")
+            if tag not in STANDARD_TAGS:
+                raise ctx.error(node, "", f"tag {tag!r} is not allowed (plain YAML only)")
+            if ev.anchor is not None:
+                anchors[ev.anchor] = node
+            if stack:
+                _place(stack, node)
+            else:
+                root = node
+            if kind is not scalar:
+                stack.append([node, None])
+    finally:
+        loader.dispose()
+    return root, aliased
 
 
-def _check_tree(node: yaml.Node, ctx: Ctx, where: str, depth: int) -> None:
-    ctx.visited += 1
-    if ctx.visited > MAX_NODES:
-        raise ctx.error(node, where, f"document expands to more than {MAX_NODES:,} nodes (alias bomb?)")
-    if depth > MAX_DEPTH:
-        raise ctx.error(node, where, f"nesting deeper than {MAX_DEPTH} levels")
-    if node.tag not in STANDARD_TAGS:
-        raise ctx.error(node, where, f"tag {node.tag!r} is not allowed (plain YAML only)")
+def _place(stack: list[list[Any]], node: yaml.Node) -> None:
+    """Add ``node`` to the collection being built: an item, a mapping key, or its value."""
+    if not stack:
+        return
+    frame = stack[-1]
+    parent = frame[0]
+    if isinstance(parent, yaml.SequenceNode):
+        parent.value.append(node)
+    elif frame[1] is None:
+        frame[1] = node
+    else:
+        parent.value.append((frame[1], node))
+        frame[1] = None
+
+
+def _check_size(root: yaml.Node, ctx: Ctx) -> None:
+    """Refuse documents whose aliases expand to more than ``MAX_NODES`` nodes ("billion laughs"),
+    counted without expanding: each distinct node's expanded size is computed once."""
+    size: dict[int, int] = {}
+    stack: list[tuple[yaml.Node, bool]] = [(root, False)]
+    while stack:
+        node, done = stack.pop()
+        key = id(node)
+        if key in size:
+            continue
+        children = _children(node)
+        if done or not children:
+            total = 1 + sum(size.get(id(c), 1) for c in children)
+            size[key] = total
+            if total > MAX_NODES:
+                raise ctx.error(node, "", f"document expands to more than {MAX_NODES:,} nodes (an alias bomb?)")
+            continue
+        stack.append((node, True))
+        stack.extend((c, False) for c in children if id(c) not in size)
+
+
+def _children(node: yaml.Node) -> list[yaml.Node]:
     if isinstance(node, yaml.SequenceNode):
-        for i, item in enumerate(node.value):
-            _check_tree(item, ctx, f"{where}[{i}]", depth + 1)
-    elif isinstance(node, yaml.MappingNode):
-        for k, v in node.value:
-            _check_tree(k, ctx, where, depth + 1)
-            _check_tree(v, ctx, join(where, str(k.value) if isinstance(k, yaml.ScalarNode) else "?"), depth + 1)
+        return list(node.value)
+    if isinstance(node, yaml.MappingNode):
+        return [n for pair in node.value for n in pair]
+    return []
 
 
 def join(where: str, key: str) -> str:
@@ -134,14 +238,21 @@ def sequence(node: yaml.Node, ctx: Ctx, where: str) -> list[yaml.Node]:
 
 def number(node: yaml.Node, ctx: Ctx, where: str, finite: bool = True) -> float:
     """A real number. Plain scalars like ``1e-9`` count (YAML 1.1 would read them as text)."""
-    if isinstance(node, yaml.ScalarNode) and not node.tag.endswith(":bool") and not node.tag.endswith(":null"):
-        if node.style is None or node.tag.endswith((":int", ":float")):
-            text = str(node.value).replace("_", "")
-            value = _parse_number(text)
-            if value is not None:
-                if finite and not math.isfinite(value):
-                    raise ctx.error(node, where, f"expected a finite number, found {node.value}")
-                return value
+    if (
+        type(node) is yaml.ScalarNode
+        and (not node.style or node.tag in _NUMBER_TAGS)
+        and (node.tag == TAG + "str" or node.tag in _NUMBER_TAGS)
+    ):
+        try:
+            value = float(node.value)  # the common case, fast
+        except ValueError:
+            parsed = _parse_number(str(node.value).replace("_", ""))
+            if parsed is None:
+                raise ctx.error(node, where, f"expected a number, found {describe(node)}") from None
+            value = parsed
+        if finite and not math.isfinite(value):
+            raise ctx.error(node, where, f"expected a finite number, found {node.value}")
+        return value
     raise ctx.error(node, where, f"expected a number, found {describe(node)}")
 
 
@@ -202,7 +313,7 @@ def describe(node: yaml.Node) -> str:
 def is_number(node: yaml.Node) -> bool:
     return (
         isinstance(node, yaml.ScalarNode)
-        and (node.style is None or node.tag.endswith((":int", ":float")))
-        and not node.tag.endswith((":bool", ":null"))
+        and (not node.style or node.tag in _NUMBER_TAGS)
+        and (node.tag == TAG + "str" or node.tag in _NUMBER_TAGS)
         and _parse_number(str(node.value).replace("_", "")) is not None
     )
