@@ -36,39 +36,6 @@ def cos_sin(half: Array) -> tuple[Array, Array]:
     return (1.0 - x2) * inv, 2.0 * x * inv
 
 
-def exp_half_tan(r: Array) -> Array:
-    """Quaternions ``exp(r)`` of rotation vectors ``r (M, 3)`` (angle ``|r|``), via ``cos_sin``."""
-    theta = np.sqrt(np.einsum("ij,ij->i", r, r))
-    cos, sin = cos_sin(0.25 * theta)  # of θ/2
-    small = theta < 1e-4
-    scale = np.where(small, 0.5 - theta * theta / 48.0, sin / np.where(small, 1.0, theta))
-    out = np.empty((len(r), 4))
-    out[:, 0] = cos
-    np.multiply(r, scale[:, None], out=out[:, 1:])
-    return out
-
-
-def multiply_rows(a: Array, b: Array) -> Array:
-    """Hamilton products of quaternion rows ``(M, 4)``, written for speed (no temporaries of 4 rows)."""
-    aw, ax, ay, az = a[:, 0], a[:, 1], a[:, 2], a[:, 3]
-    bw, bx, by, bz = b[:, 0], b[:, 1], b[:, 2], b[:, 3]
-    out = np.empty_like(a)
-    for k, terms in enumerate((
-        ((aw, bw, 1), (ax, bx, -1), (ay, by, -1), (az, bz, -1)),
-        ((aw, bx, 1), (ax, bw, 1), (ay, bz, 1), (az, by, -1)),
-        ((aw, by, 1), (ax, bz, -1), (ay, bw, 1), (az, bx, 1)),
-        ((aw, bz, 1), (ax, by, 1), (ay, bx, -1), (az, bw, 1)),
-    )):  # fmt: skip
-        col = out[:, k]
-        np.multiply(terms[0][0], terms[0][1], out=col)
-        for x, y, sign in terms[1:]:
-            if sign > 0:
-                col += x * y
-            else:
-                col -= x * y
-    return out
-
-
 def blend(p: Array, s: Array, h: Array) -> Array:
     """Great-arc blend of unit quaternions ``p`` to ``s`` (``(M, 4)``) by ``h (M,)``, the short way."""
     d = np.einsum("ij,ij->i", p, s)
@@ -322,6 +289,7 @@ class Spline(Mode):
         self.dt = np.diff(times)
         rel = rot.quat_multiply(rot.quat_conjugate(quats[:-1]), quats[1:])
         self.coef = spline_coefficients(self.dt, 2.0 * rot.quat_log(rel))
+        self.q_columns = [np.ascontiguousarray(quats[:-1, k]) for k in range(4)]
 
     def _r(self, seg: Segments, u: Array) -> Array:
         s = _col(u * seg.take(self.dt))
@@ -334,7 +302,20 @@ class Spline(Mode):
         return r
 
     def value(self, seg: Segments, u: Array) -> Array:
-        return multiply_rows(seg.take(self.q[:-1]), exp_half_tan(self._r(seg, u)))
+        # q_i ⊗ exp(r), written out on separate contiguous components
+        r = self._r(seg, u)
+        theta = np.sqrt(np.einsum("ij,ij->i", r, r))
+        ew, sin = cos_sin(0.25 * theta)  # cos and sin of θ/2
+        small = theta < 1e-4
+        k = np.where(small, 0.5 - theta * theta / 48.0, sin / np.where(small, 1.0, theta))
+        ex, ey, ez = r[:, 0] * k, r[:, 1] * k, r[:, 2] * k
+        qw, qx, qy, qz = (seg.take(c) for c in self.q_columns)
+        out = np.empty((len(u), 4))
+        out[:, 0] = qw * ew - qx * ex - qy * ey - qz * ez
+        out[:, 1] = qw * ex + qx * ew + qy * ez - qz * ey
+        out[:, 2] = qw * ey - qx * ez + qy * ew + qz * ex
+        out[:, 3] = qw * ez + qx * ey - qy * ex + qz * ew
+        return out
 
     def rate(self, seg: Segments, u: Array) -> Array:
         r = self._r(seg, u)
