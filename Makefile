@@ -36,7 +36,7 @@ bench: $(STAMP)
 	$(BIN)/python -m benchmarks
 
 fuzz: $(STAMP)
-	ANIMCLI_FUZZ_EXAMPLES=20000 $(BIN)/python -m pytest tests/test_loader.py -k only_clip_error
+	ANIMCLI_FUZZ_EXAMPLES=3000 $(BIN)/python -m pytest tests/test_fuzz.py tests/test_loader.py -k "fail_cleanly or only_clip_error"
 
 clean:
 	rm -rf $(VENV) out .pytest_cache .mypy_cache .ruff_cache

@@ -31,10 +31,17 @@ class TimeGrid:
         else:
             assert step is not None and step > 0
             span = self.end - self.start
+            if not math.isfinite(step):  # a rate so low that one step spans everything
+                self.step = step = max(span, 1.0)
             steps = span / step
+            if not math.isfinite(steps) or steps > 1e15:
+                self.count = 10**18  # absurd; callers refuse it by their sample limit
+                return
             whole = math.floor(steps + 1e-9)
             on_grid = abs(steps - round(steps)) < 1e-9 * max(1.0, steps)
             self.count = whole + 1 if on_grid or span == 0 else whole + 2
+            if span > 0:
+                self.count = max(self.count, 2)  # both ends, however long the step
 
     def __len__(self) -> int:
         return self.count

@@ -52,8 +52,8 @@ def handles_errors(fn: F) -> F:
             _quiet_stdout()
             sys.exit(0)
         except KeyboardInterrupt:
-            error_line("interrupted")
-            sys.exit(130)
+            error_line("interrupted; nothing was written")
+            sys.exit(1)
         except click.exceptions.Exit:
             raise
         except click.ClickException:

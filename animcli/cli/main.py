@@ -239,8 +239,16 @@ def convert(source: str, target: str, values: tuple[float, ...], radians: bool, 
 
 def main(argv: list[str] | None = None) -> None:
     """Entry point: usage errors become one line on stderr with exit status 2."""
+    args = sys.argv[1:] if argv is None else argv
+    if "--debug" not in args:
+        # stderr carries our messages only: overflow in a user's numbers shows as inf/nan in
+        # the output, not as a numpy warning; library warnings (matplotlib's) stay quiet too
+        import warnings
+
+        warnings.simplefilter("ignore")
+        np.seterr(all="ignore")
     try:
-        cli.main(args=argv, prog_name="animcli", standalone_mode=False)
+        cli.main(args=args, prog_name="animcli", standalone_mode=False)
     except click.exceptions.UsageError as exc:
         hint = f" (see 'animcli {exc.ctx.info_name} --help')" if exc.ctx is not None and exc.ctx.parent else ""
         if exc.ctx is not None and exc.ctx.parent is None:
@@ -248,8 +256,8 @@ def main(argv: list[str] | None = None) -> None:
         click.echo(f"animcli: error: {exc.format_message()}{hint}", err=True)
         sys.exit(2)
     except click.exceptions.Abort:
-        click.echo("animcli: error: interrupted", err=True)
-        sys.exit(130)
+        click.echo("animcli: error: interrupted; nothing was written", err=True)
+        sys.exit(1)
     except click.exceptions.Exit as exc:
         sys.exit(exc.exit_code)
     except click.ClickException as exc:

@@ -85,8 +85,13 @@ def compose(text: str, ctx: Ctx) -> yaml.Node | None:
         line = mark.line + 1 if mark else None
         col = mark.column + 1 if mark else None
         raise ClipError(f"YAML syntax: {problem}", file=ctx.file, line=line, col=col) from None
+    except yaml.reader.ReaderError as exc:
+        line = text.count("\n", 0, exc.position) + 1
+        col = exc.position - (text.rfind("\n", 0, exc.position) + 1) + 1
+        raise ClipError(f"character {exc.character!r} is not allowed in YAML", file=ctx.file, line=line,
+                        col=col) from None  # fmt: skip
     except yaml.YAMLError as exc:
-        raise ClipError(f"YAML: {exc}", file=ctx.file) from None
+        raise ClipError("YAML: " + " ".join(str(exc).split()), file=ctx.file) from None
     if root is not None and aliased:
         _check_size(root, ctx)
     return root

@@ -139,10 +139,14 @@ def from_clip(
 
 
 def _values(curve: ScalarChannel | RotationChannel, t: Array, rep: Representation, clip: Clip) -> Array:
-    if isinstance(curve, RotationChannel):
-        q = rot.quat_sign_continuous(curve.sample(t))
-        return rep.convert(q, clip.angle_scale)
-    return curve.sample(t).reshape(len(t), -1)
+    """The plotted values; numbers that overflowed are left out (NaN: a gap in the line)."""
+    with np.errstate(all="ignore"):
+        if isinstance(curve, RotationChannel):
+            q = rot.quat_sign_continuous(curve.sample(t))
+            out = rep.convert(q, clip.angle_scale)
+        else:
+            out = curve.sample(t).reshape(len(t), -1)
+    return np.where(np.isfinite(out), out, np.nan)
 
 
 def _variants(

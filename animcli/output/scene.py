@@ -14,6 +14,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..clip import Clip
+from ..errors import ClipError
 from ..skeleton import Joint, Pose, Rotate, Shape, Skeleton
 
 Array = NDArray[np.float64]
@@ -143,6 +144,10 @@ def build_scene(clip: Clip, times: Array, settings: Settings) -> Scene:
     # fit the view once over all frames: equal aspect, a margin, never moving
     pix = [it[1] for it in screen_items if it[0] != "text"]
     extent = np.concatenate([p.reshape(-1, 2) for p in pix])
+    if not np.all(np.isfinite(extent)):
+        bad = next(f for f in range(frames) if not all(np.all(np.isfinite(p[f])) for p in pix))
+        raise ClipError(f"the figure's positions are not finite at t={times[bad]:g} (values overflow); "
+                        "nothing to draw there", file=clip.source)  # fmt: skip
     radius_extent = [it for it in screen_items if it[0] == "circle"]
     lo, hi = extent.min(axis=0), extent.max(axis=0)
     for it in radius_extent:
