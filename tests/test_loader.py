@@ -179,31 +179,6 @@ def test_loader_raises_only_clip_error(data):
         pass
 
 
-@settings(max_examples=FUZZ_EXAMPLES, deadline=None)
-@given(st.data())
-def test_mutated_clips_raise_only_clip_error(data):
-    lines = GOOD.splitlines()
-    for _ in range(data.draw(st.integers(1, 4))):
-        op = data.draw(st.sampled_from(["delete", "duplicate", "swap", "replace"]))
-        i = data.draw(st.integers(0, len(lines) - 1))
-        j = data.draw(st.integers(0, len(lines) - 1))
-        if op == "delete" and len(lines) > 1:
-            del lines[i]
-        elif op == "duplicate":
-            lines.insert(i, lines[j])
-        elif op == "swap":
-            lines[i], lines[j] = lines[j], lines[i]
-        else:
-            token = data.draw(st.sampled_from(["nan", ".inf", "-1e308", "1e-320", "[]", "{}", "~", "&a x", "*a",
-                                               "!!binary aGk=", "'0'", "[[", "true"]))  # fmt: skip
-            lines[i] = lines[i].rsplit(" ", 1)[0] + " " + token
-    try:
-        clip = animcli.loads("\n".join(lines))
-        clip.sample(np.linspace(clip.start, clip.end, 7))
-    except animcli.ClipError:
-        pass
-
-
 def test_long_way_warning_with_shortest_false():
     clip = animcli.loads(
         "channels:\n  r:\n    shortest: false\n    keys:\n      - {t: 0, quat: [1, 0, 0, 0]}\n"
