@@ -194,3 +194,43 @@ def test_render_errors(tmp_path):
     assert not (tmp_path / "a.gif").exists()
     r = animcli_process("render", str(EXAMPLES / "arm.yaml"), "-o", str(tmp_path / "no" / "a.gif"))
     assert r.returncode == 1 and "does not exist" in r.stderr
+
+
+def test_perspective_camera_and_view_bounds(tmp_path):
+    text = (
+        (EXAMPLES / "robot.yaml")
+        .read_text()
+        .replace(
+            "render: {camera: [30, 20], trail: hand, size: [480, 480]}",
+            "render: {camera: [30, 20], projection: perspective, size: [160, 160], background: '#fff8e0'}",
+        )
+    )
+    clip = animcli.loads(text)
+    times = np.linspace(0, 6, 7)
+    scene = build_scene(clip, times, Settings.from_clip(clip))
+    from animcli.output.render import write_gif
+
+    write_gif(scene, str(tmp_path / "p.gif"), 1.0)
+    poses = clip.skeleton.poses(clip.sample(times), len(times), clip.angle_scale)
+    pixels = scene.project(np.stack([p.origin() for p in poses]))
+    with Image.open(tmp_path / "p.gif") as im:
+        assert im.size == (160, 160)
+        for f in range(len(times)):
+            im.seek(f)
+            frame = np.asarray(im.convert("RGB")).astype(int)
+            assert np.abs(frame[2, 2] - [0xFF, 0xF8, 0xE0]).sum() < 12  # the background colour
+            for x, y in pixels[:, f]:
+                assert 0 <= x < 160 and 0 <= y < 160
+                assert np.abs(frame[round(y), round(x)] - [0xFF, 0xF8, 0xE0]).sum() > 60
+    # perspective: nearer things are larger, so the projection differs from orthographic
+    ortho = build_scene(animcli.loads(text.replace("perspective", "orthographic")), times, Settings())
+    assert not np.allclose(ortho.project(np.stack([p.origin() for p in poses])), pixels)
+
+
+def test_view_bounds_from_render_section():
+    clip = animcli.loads((EXAMPLES / "arm.yaml").read_text().replace("render: {size: [480, 480], trail: larm}",
+                                                                     "render: {view: [-20, 20, -20, 20]}"))  # fmt: skip
+    scene = build_scene(clip, np.array([0.0]), Settings.from_clip(clip, size=(200, 200)))
+    np.testing.assert_allclose(scene.project(np.array([[0.0, 0.0, 0.0]])), [[100, 100]])
+    # the view spans 40 units over 84% of the frame
+    np.testing.assert_allclose(scene.project(np.array([[20.0, 0.0, 0.0]]))[0, 0], 100 + 0.84 * 100, atol=1e-9)
