@@ -234,3 +234,27 @@ def test_view_bounds_from_render_section():
     np.testing.assert_allclose(scene.project(np.array([[0.0, 0.0, 0.0]])), [[100, 100]])
     # the view spans 40 units over 84% of the frame
     np.testing.assert_allclose(scene.project(np.array([[20.0, 0.0, 0.0]]))[0, 0], 100 + 0.84 * 100, atol=1e-9)
+
+
+def test_progress_bar_only_on_a_terminal(tmp_path):
+    import pty
+
+    master, slave = pty.openpty()
+    cmd = [sys.executable, "-c", "from animcli.cli import main; main()", "render", str(EXAMPLES / "arm.yaml"),
+           "-o", str(tmp_path / "a.gif"), "--fps", "5", "--size", "64x64"]  # fmt: skip
+    p = subprocess.run(cmd, stderr=slave, stdout=subprocess.PIPE, timeout=120)
+    os.close(slave)
+    seen = b""
+    while True:
+        try:
+            chunk = os.read(master, 65536)
+        except OSError:
+            break
+        if not chunk:
+            break
+        seen += chunk
+    os.close(master)
+    assert p.returncode == 0 and p.stdout == b""
+    assert b"rendering [" in seen and b"51/51" in seen
+    piped = animcli_process("render", str(EXAMPLES / "arm.yaml"), "-o", str(tmp_path / "b.gif"), "--fps", "5")
+    assert "rendering [" not in piped.stderr
