@@ -252,3 +252,10 @@ def test_interpolate_does_not_import_matplotlib(clip_file):
     )
     p = subprocess.run([sys.executable, "-c", code, str(clip_file)], capture_output=True, text=True, timeout=60)
     assert p.returncode == 0, p.stderr
+
+
+def test_shell_completion():
+    env = {**os.environ, "COMP_WORDS": "animcli inter", "COMP_CWORD": "1", "_ANIMCLI_COMPLETE": "bash_complete"}
+    cmd = [sys.executable, "-c", "from animcli.cli import main; main()"]
+    p = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=60)
+    assert p.returncode == 0 and "interpolate" in p.stdout

@@ -348,3 +348,23 @@ def test_sorted_grid_fast_path_equals_search(keys):
     shuffled = np.random.default_rng(0).permutation(grid)
     order = np.argsort(shuffled)
     np.testing.assert_array_equal(ch.sample(grid), ch.sample(shuffled)[order])
+
+
+def test_a_sorted_grid_is_split_with_one_search_per_key(keys, monkeypatch):
+    from animcli.curves import timeline
+
+    t, p = keys
+    grid = np.linspace(t[0], t[-1], 100_000)
+    seg = timeline.segments(t, grid)
+    assert seg.counts is not None and seg.counts.sum() == len(grid)  # no per-sample index was made
+    np.testing.assert_array_equal(seg.index, timeline.locate(t, grid))
+    calls = []
+    real = np.searchsorted
+
+    def counting(a, v, *args, **kwargs):
+        calls.append(np.size(v))
+        return real(a, v, *args, **kwargs)
+
+    monkeypatch.setattr(timeline.np, "searchsorted", counting)
+    ScalarChannel(t, p, interp="natural").sample(grid)
+    assert max(calls) < len(t)  # searches of key times into the grid, never of the grid into the keys
