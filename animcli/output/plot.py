@@ -8,6 +8,7 @@ check the picture against the data.
 from __future__ import annotations
 
 import os
+import re
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -126,7 +127,7 @@ def _draw_panel(ax, panel, modes: list[str], result: PlotResult) -> None:  # typ
         else:
             y = curve.y
         (line,) = ax.plot(curve.t, y, style, color=color, lw=1.6, label=curve.label)
-        line.set_gid(f"curve-{curve.label}")
+        line.set_gid("curve-" + re.sub(r"[^A-Za-z0-9_.-]+", "_", curve.label))  # a valid SVG id
         result.curves[curve.label] = Drawn(curve.t, curve.y, color, np.empty((0, 2)))
         result.lines[curve.label] = line
     if panel.keys is not None:
