@@ -57,10 +57,47 @@ def test_spline_equals_scipy(keys, grid):
     np.testing.assert_allclose(ch.angular_velocity(grid), scipy_rot(ch.sample(grid)).apply(body), atol=1e-9)
 
 
-def test_squad_equals_numpy_quaternion(keys, grid):
-    t, q = keys
+def random_walk(rng, n, step=0.7):
+    """Keys that turn up to about ``step`` radians from one to the next, as animation keys do."""
+    steps = rot.quat_from_rotvec(rng.normal(size=(n, 3)) * step / np.sqrt(3))
+    q = np.empty_like(steps)
+    q[0] = steps[0]
+    for j in range(1, n):
+        q[j] = rot.quat_multiply(steps[j], q[j - 1])
+    return rot.quat_sign_continuous(q)
+
+
+def test_squad_equals_numpy_quaternion(keys, grid, rng):
+    t, _ = keys
+    q = random_walk(rng, len(t))
     ref = npq.as_float_array(npq.squad(npq.as_quat_array(q), t, grid))
     assert same_rotation(RotationChannel(t, q, interp="squad").sample(grid), ref) < 1e-13
+
+
+def test_squad_stays_continuous_where_numpy_quaternion_jumps(keys, grid):
+    # keys far apart: numpy-quaternion's shorter-way final blend flips, and its curve jumps;
+    # ours blends along the arc as it is, equal to it wherever it does not flip
+    t, q = keys
+    ch = RotationChannel(t, q, interp="squad")
+    ours = ch.sample(grid)
+    ref = npq.as_float_array(npq.squad(npq.as_quat_array(q), t, grid))
+
+    def biggest_step(a):
+        return np.max(np.linalg.norm(np.diff(rot.quat_sign_continuous(a), axis=0), axis=1))
+
+    fine = np.linspace(grid[0], grid[-1], 10 * len(grid) - 9)
+    ref_fine = npq.as_float_array(npq.squad(npq.as_quat_array(q), t, fine))
+    # a jump does not shrink when the samples get ten times closer; continuous motion does
+    assert biggest_step(ref_fine) > 0.5 * biggest_step(ref) > 0.1
+    assert biggest_step(ch.sample(fine)) < 0.2 * biggest_step(ours)
+    from animcli.curves.timeline import segments
+
+    impl = ch._impl["squad"]
+    seg = segments(t, grid)
+    u = np.clip((grid - seg.take(t[:-1])) / seg.take(np.diff(t)), 0, 1)
+    no_flip = np.einsum("ij,ij->i", impl.outer.value(seg, u), impl.inner.value(seg, u)) >= 0
+    assert no_flip.mean() > 0.5
+    assert same_rotation(ours[no_flip], ref[no_flip]) < 1e-12
 
 
 def test_nlerp_definition(keys, rng):
@@ -144,11 +181,7 @@ def test_squad_is_c1_and_spline_c2_at_keys(keys, rng):
     # keys a random walk of up to ~70 degrees a step, as animation keys are; for keys nearly
     # 180 degrees apart squad's shorter-way blends (as in numpy-quaternion) can break C1
     t, _ = keys
-    steps = rot.quat_from_rotvec(rng.normal(size=(len(t), 3)) * 0.7)
-    q = np.empty_like(steps)
-    q[0] = steps[0]
-    for j in range(1, len(q)):
-        q[j] = rot.quat_multiply(steps[j], q[j - 1])
+    q = random_walk(rng, len(t), 1.2)
     h = 1e-7
     inner = t[1:-1]
     squad = RotationChannel(t, q, interp="squad")

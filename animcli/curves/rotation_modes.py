@@ -37,18 +37,20 @@ def cos_sin(half: Array) -> tuple[Array, Array]:
 
 
 def blend(p: Array, s: Array, h: Array) -> Array:
-    """Great-arc blend of unit quaternions ``p`` to ``s`` (``(M, 4)``) by ``h (M,)``, the short way."""
+    """Great-arc blend of unit quaternions ``p`` to ``s`` (``(M, 4)``) by ``h (M,)``, along the arc
+    the two quaternions span as they are (no sign flip, so the result moves continuously as
+    ``p`` and ``s`` do; exactly opposite quaternions turn about an axis perpendicular in 4D)."""
     d = np.einsum("ij,ij->i", p, s)
-    flip = d < 0
-    if np.any(flip):
-        s = np.where(flip[:, None], -s, s)
-        d = np.abs(d)
     w = s - d[:, None] * p  # the part of s perpendicular to p
     n = np.sqrt(np.einsum("ij,ij->i", w, w))
+    tiny = n < 1e-12
+    if np.any(tiny & (d < 0)):
+        _, perp = rot._arc(p, s)
+        w = np.where((tiny & (d < 0))[:, None], perp, w)
+        n = np.where(tiny & (d < 0), 1.0, n)
     phi = np.arctan2(n, d)
     cos, sin = cos_sin(0.5 * h * phi)
-    tiny = n < 1e-300
-    scale = np.where(tiny, 0.0, sin / np.where(tiny, 1.0, n))
+    scale = np.where(n < 1e-300, 0.0, sin / np.where(n < 1e-300, 1.0, n))
     out = p * cos[:, None]
     out += w * scale[:, None]
     return out
@@ -235,9 +237,12 @@ class Squad(Mode):
         b_i = q_{i+1} exp(-(L_{i+1} Δ_i/Δ_{i+1} - L_i) / 4),   L_i = log(q_i⁻¹ q_{i+1})
         squad(u) = slerp(slerp(q_i, q_{i+1}, u), slerp(a_i, b_i, u), 2u(1 - u))
 
-    with ``a_0 = q_0`` and ``b_{n-1} = q_n``. As in numpy-quaternion, the inner arc (a to b) and
-    the final blend take the shorter way; the outer arc follows the keys' signs (the shorter way
-    too unless the channel says ``shortest: false``).
+    with ``a_0 = q_0`` and ``b_{n-1} = q_n``. As in numpy-quaternion the inner arc (a to b)
+    takes the shorter way and the outer arc follows the keys' signs (the shorter way too unless the
+    channel says ``shortest: false``). The final blend is Shoemake's plain slerp: numpy-quaternion
+    takes the shorter way there too, which makes its curve jump wherever the two arcs' points
+    pass 90° apart on the 4D sphere (keys far apart); without that flip the two agree everywhere
+    else and this curve stays continuous.
     """
 
     def __init__(self, times: Array, quats: Array, order: str = "ZYX", euler_keys: Array | None = None) -> None:
@@ -267,7 +272,6 @@ class Squad(Mode):
         # Q = D ⊗ P with D = exp(h e / 2), e = log-vector of E = S P⁻¹, h = 2u(1-u)
         p = self.outer.value(seg, u)
         s = self.inner.value(seg, u)
-        s = np.where(np.sum(p * s, axis=-1, keepdims=True) < 0, -s, s)
         w_p = seg.take(self.outer.omega)
         w_s = seg.take(self.inner.omega)
         h = 2 * u * (1 - u)
