@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -271,7 +272,8 @@ def _rotation_channel(
     channel_css = _css(m["bezier"], ctx, f"{where}.bezier") if "bezier" in m else None
 
     times: list[float] = []
-    quats: list[np.ndarray] = []
+    key_forms: list[tuple[str, str]] = []
+    key_numbers: list[list[float]] = []
     euler_rows: list[list[float]] = []
     modes: list[str] = []
     eases: list[str | None] = []
@@ -285,7 +287,7 @@ def _rotation_channel(
         prev = t
         if vn is not None:
             extra["quat"] = vn
-        q, euler = _orientation(key, extra, ctx, kw, order, angle_scale, warnings, info, i)
+        form, values, euler = _orientation(key, extra, ctx, kw, order, angle_scale, warnings, info, i)
         mode = (
             N.choice(extra["interp"], ctx, f"{kw}.interp", ROTATION_MODES, "rotation interpolation mode")
             if "interp" in extra
@@ -296,12 +298,13 @@ def _rotation_channel(
         if e == "cubic-bezier" and css is None and i < len(keys) - 1:
             raise ctx.error(key, kw, "ease: cubic-bezier needs 'bezier: [x1, y1, x2, y2]' on the key or the channel")
         times.append(t)
-        quats.append(q)
+        key_forms.append(form)
+        key_numbers.append(values)
         euler_rows.append(euler)
         modes.append(mode)
         eases.append(e)
         options.append({"bezier": css} if css is not None else {})
-    qa = np.array(quats)
+    qa = _to_quats(key_forms, key_numbers)
     if not shortest:
         for i in range(1, len(qa)):
             if float(np.dot(qa[i - 1], qa[i])) < 0:
@@ -328,9 +331,10 @@ def _orientation(
     warnings: list[ClipWarning],
     info: RotationInfo,
     index: int,
-) -> tuple[np.ndarray, list[float]]:
-    """The key's unit quaternion and, when written as Euler angles in the channel's order, those
-    angles in radians (NaN otherwise)."""
+) -> tuple[tuple[str, str], list[float], list[float]]:
+    """The key's orientation as ``((form, order), numbers, euler)``, checked here and turned into
+    quaternions for all keys at once by ``_to_quats``. ``euler`` holds the angles in radians when
+    the key is written as Euler angles in the channel's order (NaN otherwise)."""
     forms = [f for f in ROTATION_FORMS if f in extra]
     if "angle" in extra and "axis" not in extra:
         raise ctx.error(extra["angle"], f"{kw}.angle", "'angle' goes with 'axis'")
@@ -344,38 +348,38 @@ def _orientation(
     form = forms[0]
     node = extra[form]
     fw = f"{kw}.{form}"
-    nan = [float("nan")] * 3
+    nan = [math.nan] * 3
     if "order" in extra and form != "euler":
         raise ctx.error(extra["order"], f"{kw}.order", "'order' goes with 'euler'")
     if form == "quat":
-        q = np.array(N.numbers(node, ctx, fw, 4))
-        norm = float(np.linalg.norm(q))
+        q = N.numbers(node, ctx, fw, 4)
+        norm = math.sqrt(sum(c * c for c in q))
         if norm == 0:
             raise ctx.error(node, fw, "a zero quaternion has no orientation")
         if abs(norm - 1) > 1e-6:
             warnings.append(ClipWarning(f"quaternion of length {norm:.6g} renormalised", ctx.file, *_mark(node), fw))
-        info.written_quats.append((index, q / norm))
-        return q / norm, nan
+        q = [c / norm for c in q]
+        info.written_quats.append((index, np.array(q)))
+        return ("quat", ""), q, nan
     if form == "euler":
         order = channel_order
         if "order" in extra:
             order = N.choice(extra["order"], ctx, f"{kw}.order", rot.EULER_ORDERS, "Euler order")
-        angles = np.array(N.numbers(node, ctx, fw, 3)) * scale
+        angles = [a * scale for a in N.numbers(node, ctx, fw, 3)]
         info.euler_keyed = True
-        return rot.quat_from_euler(angles, order), (list(angles) if order == channel_order else nan)
-    if form == "rpy":
-        info.euler_keyed = True
-        return rot.quat_from_rpy(np.array(N.numbers(node, ctx, fw, 3)) * scale), nan
-    if form == "rotvec":
-        return rot.quat_from_rotvec(np.array(N.numbers(node, ctx, fw, 3)) * scale), nan
+        return ("euler", order), angles, (angles if order == channel_order else nan)
+    if form in ("rpy", "rotvec"):
+        if form == "rpy":
+            info.euler_keyed = True
+        return (form, ""), [a * scale for a in N.numbers(node, ctx, fw, 3)], nan
     if form == "axis":
-        axis = np.array(N.numbers(node, ctx, fw, 3))
+        axis = N.numbers(node, ctx, fw, 3)
         if "angle" not in extra:
             raise ctx.error(node, fw, "'axis' needs an 'angle'")
         angle = N.number(extra["angle"], ctx, f"{kw}.angle") * scale
-        if not np.any(axis) and angle != 0:
+        if not any(axis) and angle != 0:
             raise ctx.error(node, fw, "a zero axis with a non-zero angle has no direction to turn about")
-        return rot.quat_from_axis_angle(axis, angle), nan
+        return ("axis", ""), [*axis, angle], nan
     rows = N.sequence(node, ctx, fw)
     if len(rows) != 3:
         raise ctx.error(node, fw, f"a matrix is 3 rows of 3 numbers, found {len(rows)} rows")
@@ -390,4 +394,29 @@ def _orientation(
         warnings.append(ClipWarning(f"matrix not orthonormal (|RᵀR - I| = {err:.3g}); projected onto the nearest "
                                     "rotation", ctx.file, *_mark(node), fw))  # fmt: skip
         mat = rot.nearest_rotation(mat)
-    return rot.quat_from_matrix(mat), nan
+    return ("matrix", ""), mat.reshape(-1).tolist(), nan
+
+
+def _to_quats(forms: list[tuple[str, str]], numbers: list[list[float]]) -> np.ndarray:
+    """Unit quaternions ``(K, 4)`` for keys given as ``(form, order)`` and their numbers,
+    converted form by form in whole arrays."""
+    out = np.empty((len(forms), 4))
+    groups: dict[tuple[str, str], list[int]] = {}
+    for k, f in enumerate(forms):
+        groups.setdefault(f, []).append(k)
+    for (form, order), rows in groups.items():
+        v = np.array([numbers[k] for k in rows], dtype=np.float64)
+        if form == "quat":
+            q = v
+        elif form == "euler":
+            q = rot.quat_from_euler(v, order)
+        elif form == "rpy":
+            q = rot.quat_from_rpy(v)
+        elif form == "rotvec":
+            q = rot.quat_from_rotvec(v)
+        elif form == "axis":
+            q = rot.quat_from_axis_angle(v[:, :3], v[:, 3])
+        else:
+            q = rot.quat_from_matrix(v.reshape(-1, 3, 3))
+        out[rows] = q
+    return out

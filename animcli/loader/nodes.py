@@ -102,41 +102,46 @@ def _compose_events(loader: Any, ctx: Ctx) -> tuple[yaml.Node | None, bool]:
     scalar, alias = events.ScalarEvent, events.AliasEvent
     seq_start, map_start = events.SequenceStartEvent, events.MappingStartEvent
     seq_end, map_end = events.SequenceEndEvent, events.MappingEndEvent
+    scalar_node, seq_node, map_node = yaml.ScalarNode, yaml.SequenceNode, yaml.MappingNode
+    check_event, get_event, resolve = loader.check_event, loader.get_event, loader.resolve
+    str_tag, seq_tag, map_tag = TAG + "str", TAG + "seq", TAG + "map"
     anchors: dict[str, yaml.Node] = {}
-    stack: list[list[Any]] = []  # [collection node, pending mapping key or None]
+    # the collections being built: [node, is a sequence, pending mapping key]
+    stack: list[list[Any]] = []
     root: yaml.Node | None = None
     documents = 0
     aliased = False
     try:
-        while loader.check_event():
-            ev = loader.get_event()
+        while check_event():
+            ev = get_event()
             kind = type(ev)
             if kind is scalar:
                 tag = ev.tag
                 if tag is None or tag == "!":
-                    tag = loader.resolve(yaml.ScalarNode, ev.value, ev.implicit)
-                node: yaml.Node = yaml.ScalarNode(tag, ev.value, ev.start_mark, ev.end_mark, style=ev.style)
-            elif kind is seq_start or kind is map_start:
-                tag = ev.tag
-                if tag is None or tag == "!":
-                    tag = TAG + ("seq" if kind is seq_start else "map")
-                cls = yaml.SequenceNode if kind is seq_start else yaml.MappingNode
-                node = cls(tag, [], ev.start_mark, None, flow_style=ev.flow_style)
+                    tag = resolve(scalar_node, ev.value, ev.implicit)
+                node: yaml.Node = scalar_node(tag, ev.value, ev.start_mark, ev.end_mark, style=ev.style)
+                if tag is not str_tag and tag not in STANDARD_TAGS:
+                    raise ctx.error(node, "", f"tag {tag!r} is not allowed (plain YAML only)")
             elif kind is seq_end or kind is map_end:
                 done = stack.pop()[0]
                 done.end_mark = ev.end_mark
                 if not stack:
                     root = done
                 continue
+            elif kind is seq_start or kind is map_start:
+                tag = ev.tag
+                if tag is None or tag == "!":
+                    tag = seq_tag if kind is seq_start else map_tag
+                cls = seq_node if kind is seq_start else map_node
+                node = cls(tag, [], ev.start_mark, None, flow_style=ev.flow_style)
+                if tag not in STANDARD_TAGS:
+                    raise ctx.error(node, "", f"tag {tag!r} is not allowed (plain YAML only)")
             elif kind is alias:
                 if ev.anchor not in anchors:
                     raise ClipError(f"alias *{ev.anchor} names no anchor", file=ctx.file,
                                     line=ev.start_mark.line + 1, col=ev.start_mark.column + 1)  # fmt: skip
                 aliased = True
-                _place(stack, anchors[ev.anchor])
-                if not stack:
-                    root = anchors[ev.anchor]
-                continue
+                node = anchors[ev.anchor]
             else:
                 if kind is events.DocumentStartEvent:
                     documents += 1
@@ -144,36 +149,27 @@ def _compose_events(loader: Any, ctx: Ctx) -> tuple[yaml.Node | None, bool]:
                         raise ClipError("expected one YAML document, found more", file=ctx.file,
                                         line=ev.start_mark.line + 1, col=ev.start_mark.column + 1)  # fmt: skip
                 continue
-            if len(stack) >= MAX_DEPTH:
-                raise ctx.error(node, "", f"nesting deeper than {MAX_DEPTH} levels")
-            if tag not in STANDARD_TAGS:
-                raise ctx.error(node, "", f"tag {tag!r} is not allowed (plain YAML only)")
-            if ev.anchor is not None:
+            if kind is not alias and ev.anchor is not None:
                 anchors[ev.anchor] = node
+            # place the node: a sequence item, a mapping key, or the value of the pending key
             if stack:
-                _place(stack, node)
+                frame = stack[-1]
+                if frame[1]:
+                    frame[0].value.append(node)
+                elif frame[2] is None:
+                    frame[2] = node
+                else:
+                    frame[0].value.append((frame[2], node))
+                    frame[2] = None
             else:
                 root = node
-            if kind is not scalar:
-                stack.append([node, None])
+            if kind is seq_start or kind is map_start:
+                if len(stack) >= MAX_DEPTH:
+                    raise ctx.error(node, "", f"nesting deeper than {MAX_DEPTH} levels")
+                stack.append([node, kind is seq_start, None])
     finally:
         loader.dispose()
     return root, aliased
-
-
-def _place(stack: list[list[Any]], node: yaml.Node) -> None:
-    """Add ``node`` to the collection being built: an item, a mapping key, or its value."""
-    if not stack:
-        return
-    frame = stack[-1]
-    parent = frame[0]
-    if isinstance(parent, yaml.SequenceNode):
-        parent.value.append(node)
-    elif frame[1] is None:
-        frame[1] = node
-    else:
-        parent.value.append((frame[1], node))
-        frame[1] = None
 
 
 def _check_size(root: yaml.Node, ctx: Ctx) -> None:
