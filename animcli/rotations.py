@@ -254,7 +254,8 @@ def check_euler_order(order: str) -> str:
     return order
 
 
-def _elementary(axis: str, angle: Array) -> Array:
+def elementary_quat(axis: str, angle: Array) -> Array:
+    """Quaternions ``angle.shape + (4,)`` of turns by ``angle`` (radians) about ``axis`` ('x', 'y' or 'z')."""
     q = np.zeros((*angle.shape, 4))
     q[..., 0] = np.cos(0.5 * angle)
     q[..., 1 + _AXIS_INDEX[axis]] = np.sin(0.5 * angle)
@@ -268,7 +269,7 @@ def quat_from_euler(angles: ArrayLike, order: str, degrees: bool = False) -> Arr
     if degrees:
         a = np.deg2rad(a)
     axes = order.lower()
-    q = [_elementary(axes[i], a[..., i]) for i in range(3)]
+    q = [elementary_quat(axes[i], a[..., i]) for i in range(3)]
     if order.isupper():
         return quat_multiply(quat_multiply(q[0], q[1]), q[2])
     return quat_multiply(quat_multiply(q[2], q[1]), q[0])
@@ -356,12 +357,12 @@ def slerp(q0: ArrayLike, q1: ArrayLike, u: ArrayLike, shortest: bool = True) -> 
     d = np.sum(q0 * q1, axis=-1)
     if shortest:
         q1 = np.where(d[..., None] < 0, -q1, q1)
-    theta, perp = _arc(q0, q1)
+    theta, perp = great_arc(q0, q1)
     ang = u * theta
     return np.cos(ang)[..., None] * q0 + np.sin(ang)[..., None] * perp
 
 
-def _arc(q0: Array, q1: Array) -> tuple[Array, Array]:
+def great_arc(q0: Array, q1: Array) -> tuple[Array, Array]:
     """Angle ``θ`` on the 4D sphere between unit quaternions and the unit tangent at ``q0``.
 
     Then ``slerp(u) = cos(uθ) q0 + sin(uθ) perp``. ``θ = 2 atan2(|q1-q0|, |q1+q0|)`` is accurate

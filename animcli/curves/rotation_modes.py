@@ -45,7 +45,7 @@ def blend(p: Array, s: Array, h: Array) -> Array:
     n = np.sqrt(np.einsum("ij,ij->i", w, w))
     tiny = n < 1e-12
     if np.any(tiny & (d < 0)):
-        _, perp = rot._arc(p, s)
+        _, perp = rot.great_arc(p, s)
         w = np.where((tiny & (d < 0))[:, None], perp, w)
         n = np.where(tiny & (d < 0), 1.0, n)
     phi = np.arctan2(n, d)
@@ -89,7 +89,7 @@ class Arcs:
 
     def __init__(self, q0: Array, q1: Array) -> None:
         self.q0 = q0
-        self.theta, self.perp = rot._arc(q0, q1)
+        self.theta, self.perp = rot.great_arc(q0, q1)
         self.half_theta = 0.5 * self.theta
         self.omega = 2.0 * rot.quat_log(rot.quat_multiply(q1, rot.quat_conjugate(q0)))
 
@@ -217,7 +217,7 @@ class Euler(Mode):
         angles = seg.take(self.e[:-1]) + _col(u) * rates
         n = len(u)
         axes = self.order.lower()
-        factors = [rot._elementary(axes[j], angles[:, j]) for j in range(3)]
+        factors = [rot.elementary_quat(axes[j], angles[:, j]) for j in range(3)]
         seq = [0, 1, 2] if self.order.isupper() else [2, 1, 0]
         # q = A ⊗ B ⊗ C: ω = ω_A + R_A ω_B + R_A R_B ω_C, each ω_X = rate × its axis
         omega = np.zeros((n, 3))

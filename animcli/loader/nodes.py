@@ -26,6 +26,7 @@ TAG = "tag:yaml.org,2002:"
 STANDARD_TAGS = {TAG + t for t in ("str", "int", "float", "bool", "null", "seq", "map", "timestamp", "binary")}
 _NULLS = {"", "~", "null", "Null", "NULL"}
 _NUMBER_TAGS = {TAG + "int", TAG + "float"}
+_STR_TAG = TAG + "str"
 _BOOLS = {v for w in ("yes", "no", "true", "false", "on", "off") for v in (w, w.capitalize(), w.upper())}
 
 
@@ -276,6 +277,13 @@ def numbers(node: yaml.Node, ctx: Ctx, where: str, length: int | None = None) ->
     items = sequence(node, ctx, where)
     if length is not None and len(items) != length:
         raise ctx.error(node, where, f"expected {length} numbers, found {len(items)}")
+    try:  # the common case, plain finite numbers, without building locations
+        values = [float(item.value) for item in items if type(item) is yaml.ScalarNode and not item.style
+                  and item.tag == _STR_TAG]  # fmt: skip
+        if len(values) == len(items) and all(map(math.isfinite, values)):
+            return values
+    except ValueError:
+        pass
     return [number(item, ctx, f"{where}[{i}]") for i, item in enumerate(items)]
 
 
