@@ -119,3 +119,16 @@ def test_overflowing_values_do_not_crash(tmp_path):
         except SystemExit as exc:
             code = exc.code
         assert code in (0, 1)
+
+
+def test_spline_with_half_turns_between_keys_stays_finite():
+    # keys half a turn apart made the rate iteration diverge (SciPy's RotationSpline as well)
+    t = np.array([0.0, 1.0, 3.0, 4.0, 4.0625, 5.0625])
+    q = np.array([[1.0, 0, 0, 0], [1, 0, 0, 0], [0, 0, 1, 0], [1, 0, 0, 0], [0, 0, 0, 1], [1, 0, 0, 0]])
+    ch = RotationChannel(t, q, interp="spline")
+    s = np.linspace(0, 5.0625, 2001)
+    out = ch.sample(s)
+    assert np.all(np.isfinite(out)) and np.all(np.isfinite(ch.angular_velocity(s)))
+    assert same_rotation(ch.sample(t), q) < 1e-12
+    steps = np.linalg.norm(np.diff(rot.quat_sign_continuous(out), axis=0), axis=1)
+    assert steps.max() < 0.1  # continuous

@@ -288,3 +288,50 @@ def test_sorted_grid_fast_path_equals_general_path(mode, keys):
     perm = np.random.default_rng(1).permutation(len(grid))  # unsorted: a search per sample
     np.testing.assert_allclose(ch.sample(grid)[perm], ch.sample(grid[perm]), atol=1e-15)
     np.testing.assert_allclose(ch.angular_velocity(grid)[perm], ch.angular_velocity(grid[perm]), atol=1e-12)
+
+
+# --- properties, by hypothesis -------------------------------------------------------------
+
+from hypothesis import assume, given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+
+@st.composite
+def rotation_keys(draw):
+    n = draw(st.integers(2, 8))
+    gaps = draw(st.lists(st.floats(0.01, 5), min_size=n - 1, max_size=n - 1))
+    t = np.concatenate(([draw(st.floats(-50, 50))], gaps)).cumsum()
+    raw = draw(st.lists(st.lists(st.floats(-1, 1), min_size=4, max_size=4), min_size=n, max_size=n))
+    q = np.array(raw)
+    q[np.linalg.norm(q, axis=1) < 1e-3] = [1, 0, 0, 0]
+    return t, q / np.linalg.norm(q, axis=1, keepdims=True)
+
+
+@settings(max_examples=80, deadline=None)
+@given(rotation_keys(), st.sampled_from(MODES), st.sampled_from(["constant", "cycle", "pingpong", "cycle-offset"]))
+def test_rotation_properties(keys, mode, extrapolate):
+    t, q = keys
+    # exactly half a turn apart, the shorter way is a tie that q and -q break differently
+    assume(np.all(np.abs(np.sum(q[1:] * q[:-1], axis=1)) > 1e-6))
+    ch = RotationChannel(t, q, interp=mode, extrapolate=extrapolate)
+    span = t[-1] - t[0]
+    s = np.linspace(t[0] - span, t[-1] + span, 301)
+    out = ch.sample(s)
+    assert np.all(np.isfinite(out))
+    np.testing.assert_allclose(np.linalg.norm(out, axis=1), 1.0, atol=1e-12)
+    assert same_rotation(ch.sample(t), q) < 1e-9  # through the keys
+    signs = (-1.0) ** np.arange(len(t))[:, None]  # q and -q are the same orientation: the same motion
+    flipped = RotationChannel(t, q * signs, interp=mode, extrapolate=extrapolate)
+    assert same_rotation(flipped.sample(s), out) < 1e-9
+    assert np.all(np.isfinite(ch.angular_velocity(s)))
+
+
+@settings(max_examples=60, deadline=None)
+@given(rotation_keys())
+def test_slerp_speed_is_constant_in_each_segment(keys):
+    t, q = keys
+    ch = RotationChannel(t, q)
+    for i in range(len(t) - 1):
+        s = np.linspace(t[i], t[i + 1], 12)[1:-1]
+        speed = np.linalg.norm(ch.angular_velocity(s), axis=1)
+        np.testing.assert_allclose(speed, speed[0], rtol=1e-9, atol=1e-9)

@@ -17,6 +17,7 @@ Array = NDArray[np.float64]
 
 MAX_ITER = 10
 TOL = 1e-9
+DIVERGED = 20.0  # inner rates this many times the fastest chord's are taken as divergence
 
 
 def _skew(x: Array) -> Array:
@@ -143,13 +144,22 @@ def _solve_rates(dt: Array, rates: Array, rotvecs: Array) -> tuple[Array, Array]
     b0 = 6 * (rotvecs[:-1] * dt[:-1, None] ** -2 + rotvecs[1:] * dt[1:, None] ** -2)
     b0[0] -= 2 / dt[0] * to_rate[0] @ first
     b0[-1] -= 2 / dt[-1] * to_dot[-1] @ rates[-1]
-    for _ in range(MAX_ITER):
-        rotvecs_dot = np.einsum("ijk,ik->ij", to_dot, rates)
-        b = b0 - _nonlinear_term(rotvecs[:-1], rotvecs_dot[:-1])
-        new = system.solve(b)
-        delta = np.abs(new - rates[:-1])
-        rates[:-1] = new
-        if np.all(delta < TOL * (1 + np.abs(new))):
-            break
+    bound = DIVERGED * (1 + np.max(np.abs(rates)))
+    with np.errstate(all="ignore"):
+        for _ in range(MAX_ITER):
+            rotvecs_dot = np.einsum("ijk,ik->ij", to_dot, rates)
+            b = b0 - _nonlinear_term(rotvecs[:-1], rotvecs_dot[:-1])
+            new = system.solve(b)
+            if not np.all(np.isfinite(new)) or np.max(np.abs(new)) > bound:
+                # keys about half a turn apart can make the fixed point diverge (SciPy's too):
+                # fall back to the mean of the neighbouring chords' rates at each inner key, a
+                # C1 curve that stays finite and calm, if not C2
+                chords = rotvecs / dt[:, None]
+                rates[:-1] = 0.5 * (chords[:-1] + chords[1:])
+                break
+            delta = np.abs(new - rates[:-1])
+            rates[:-1] = new
+            if np.all(delta < TOL * (1 + np.abs(new))):
+                break
     rotvecs_dot = np.einsum("ijk,ik->ij", to_dot, rates)
     return np.vstack((first, rates[:-1])), rotvecs_dot
