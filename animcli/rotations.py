@@ -86,6 +86,26 @@ def quat_sign_continuous(q: ArrayLike, axis: int = 0) -> Array:
     return np.moveaxis(q, 0, axis)
 
 
+def quat_shortest_path(q: ArrayLike, tie: float = 1e-12) -> Array:
+    """Key quaternions ``(K, 4)`` with signs chosen so each turns the short way from the previous.
+
+    Keys exactly half a turn apart (dot 0) have two equally short ways; the tie is broken the
+    same way whatever the keys' signs, turning about the axis whose first non-zero component is
+    positive, so ``q`` and ``-q`` keys always give the same motion.
+    """
+    q = _f(q).copy()
+    for i in range(1, len(q)):
+        d = float(q[i - 1] @ q[i])
+        if abs(d) <= tie:
+            axis = quat_multiply(q[i], quat_conjugate(q[i - 1]))[1:]
+            nonzero = axis[np.abs(axis) > tie]
+            if len(nonzero) and nonzero[0] < 0:
+                q[i] = -q[i]
+        elif d < 0:
+            q[i] = -q[i]
+    return q
+
+
 # --- matrices -----------------------------------------------------------------------------
 
 

@@ -311,8 +311,10 @@ def rotation_keys(draw):
 @given(rotation_keys(), st.sampled_from(MODES), st.sampled_from(["constant", "cycle", "pingpong", "cycle-offset"]))
 def test_rotation_properties(keys, mode, extrapolate):
     t, q = keys
-    # exactly half a turn apart, the shorter way is a tie that q and -q break differently
-    assume(np.all(np.abs(np.sum(q[1:] * q[:-1], axis=1)) > 1e-6))
+    # keys exactly half a turn apart are a tie between two short ways; it is broken the same way
+    # for q and -q, so only near-ties (where rounding decides) are left out
+    dots = np.abs(np.sum(q[1:] * q[:-1], axis=1))
+    assume(np.all((dots == 0) | (dots > 1e-6)))
     ch = RotationChannel(t, q, interp=mode, extrapolate=extrapolate)
     span = t[-1] - t[0]
     s = np.linspace(t[0] - span, t[-1] + span, 301)

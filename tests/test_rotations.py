@@ -114,3 +114,14 @@ def test_slerp_function(rng):
     assert np.all(np.isfinite(opposite))
     np.testing.assert_allclose(np.linalg.norm(opposite, axis=1), 1.0, atol=1e-15)
     np.testing.assert_allclose(opposite[-1], -a, atol=1e-15)
+
+
+def test_shortest_path_breaks_half_turn_ties_the_same_way_for_either_sign():
+    half_z = rot.quat_from_axis_angle([0, 0, 1], np.pi)  # dot 0 with the identity
+    a = rot.quat_shortest_path(np.array([[1.0, 0, 0, 0], half_z]))
+    b = rot.quat_shortest_path(np.array([[-1.0, 0, 0, 0], -half_z]))
+    rel_a = rot.quat_multiply(a[1], rot.quat_conjugate(a[0]))
+    rel_b = rot.quat_multiply(b[1], rot.quat_conjugate(b[0]))
+    np.testing.assert_allclose(rel_a, rel_b, atol=1e-15)  # the same turn, not just the same end
+    assert rel_a[3] > 0  # about +z
+    np.testing.assert_allclose(rot.quat_shortest_path([[1.0, 0, 0, 0], [-0.9, 0.1, 0, 0]])[1], [0.9, -0.1, 0, 0])

@@ -64,7 +64,7 @@ class RotationChannel:
         rot.check_euler_order(order)
         q = rot.quat_normalize(q)
         if shortest:
-            q = rot.quat_sign_continuous(q)
+            q = rot.quat_shortest_path(q)
         k = len(t)
         self.times, self.quats = t, q
         self.extrapolate, self.order = extrapolate, order
