@@ -18,17 +18,7 @@ class Case:
     theirs: Callable[[], object]
     target: float  # the ratio (peer time / our time) to reach; < 1 means "at most 1/target slower"
     warmup_theirs: Callable[[], object] | None = None  # a cheaper warm-up for slow peers
-    higher_is_better: bool = True
-
-
-def timed(fn: Callable[[], object], repeats: int = REPEATS, warmup: Callable[[], object] | None = None) -> float:
-    (warmup or fn)()
-    runs = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        runs.append(time.perf_counter() - t0)
-    return statistics.median(runs)
+    repeats: int = REPEATS
 
 
 def header() -> str:
@@ -36,9 +26,24 @@ def header() -> str:
             f"|{'-' * 36}|{'-' * 46}|{'-' * 12}|{'-' * 12}|{'-' * 9}|--------|")  # fmt: skip
 
 
+def interleaved(case: Case) -> tuple[float, float]:
+    """Medians of ours and the peer's times, run alternately so that drift in the machine's
+    speed touches both alike."""
+    case.ours()
+    (case.warmup_theirs or case.theirs)()
+    ours, theirs = [], []
+    for _ in range(case.repeats):
+        t0 = time.perf_counter()
+        case.ours()
+        ours.append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        case.theirs()
+        theirs.append(time.perf_counter() - t0)
+    return statistics.median(ours), statistics.median(theirs)
+
+
 def row(case: Case) -> tuple[str, bool]:
-    a = timed(case.ours)
-    b = timed(case.theirs, warmup=case.warmup_theirs)
+    a, b = interleaved(case)
     ratio = b / a
     ok = ratio >= case.target
     line = (f"| {case.name:<34} | {case.peer:<44} | {a * 1e3:10.1f} | {b * 1e3:10.1f} | {ratio:6.2f}x | "

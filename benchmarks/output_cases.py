@@ -17,7 +17,7 @@ from .harness import Case
 
 ROOT = Path(__file__).resolve().parent.parent
 ROWS, COLS = 1_000_000, 8
-STARTUP_REPEATS = 15
+STARTUP_REPEATS = 21  # process start-up is noisy: more runs
 
 
 def csv_case(rng: np.random.Generator, folder: str) -> Case:
@@ -122,7 +122,7 @@ def startup_case(folder: str) -> Case:
 
     # a ratio >= 1/1.3 means our start-up is at most 1.3x the bare imports
     return Case("start-up: interpolate a 3-key clip", "python -c 'import numpy, yaml, click'", ours, theirs,
-                1 / 1.3)  # fmt: skip
+                1 / 1.3, repeats=STARTUP_REPEATS)  # fmt: skip
 
 
 def tempdir() -> tempfile.TemporaryDirectory:  # type: ignore[type-arg]
