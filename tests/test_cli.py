@@ -259,3 +259,11 @@ def test_shell_completion():
     cmd = [sys.executable, "-c", "from animcli.cli import main; main()"]
     p = subprocess.run(cmd, env=env, capture_output=True, text=True, timeout=60)
     assert p.returncode == 0 and "interpolate" in p.stdout
+
+
+def test_check_and_render_read_standard_input(tmp_path):
+    text = EXAMPLE.read_text()
+    p = animcli_process("check", "-", input=text)
+    assert p.returncode == 0 and p.stdout.startswith("<stdin>: clip 'arm'")
+    p = animcli_process("render", "-", "-o", str(tmp_path / "a.gif"), "--end", "0.2", "--size", "40x40", input=text)
+    assert p.returncode == 0 and (tmp_path / "a.gif").stat().st_size > 0

@@ -337,3 +337,15 @@ def test_slerp_speed_is_constant_in_each_segment(keys):
         s = np.linspace(t[i], t[i + 1], 12)[1:-1]
         speed = np.linalg.norm(ch.angular_velocity(s), axis=1)
         np.testing.assert_allclose(speed, speed[0], rtol=1e-9, atol=1e-9)
+
+
+def test_cubic_bezier_ease_on_rotations():
+    from animcli.curves.easing import css_cubic_bezier
+
+    t = np.array([0.0, 2.0])
+    q = np.array([[1.0, 0, 0, 0], rot.quat_from_axis_angle([0, 1, 0], 1.2)])
+    ch = RotationChannel(t, q, ease="cubic-bezier", options=[{"bezier": (0.42, 0.0, 0.58, 1.0)}, {}])
+    s = np.linspace(0, 2, 21)
+    e, _ = css_cubic_bezier(0.42, 0.0, 0.58, 1.0, s / 2)
+    expected = rot.quat_from_axis_angle(np.tile([0, 1, 0.0], (21, 1)), 1.2 * e)
+    assert same_rotation(ch.sample(s), expected) < 1e-12
