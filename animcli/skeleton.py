@@ -142,10 +142,6 @@ class Skeleton:
         """World transforms ``(J, F, 4, 4)``; see ``poses`` for the inputs."""
         return np.stack([p.matrices() for p in self.poses(samples, frames, angle_scale)])
 
-    def origins(self, world: Array) -> Array:
-        """Joint origins ``(J, F, 3)`` in world coordinates."""
-        return world[..., :3, 3]
-
 
 def _mul(a: Entry, b: Entry) -> Entry:
     if (isinstance(a, float) and a == 0.0) or (isinstance(b, float) and b == 0.0):
