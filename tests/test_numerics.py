@@ -105,7 +105,7 @@ def test_slerp_of_identical_and_antipodal_keys():
     np.testing.assert_allclose(speed, 2 * np.pi, rtol=1e-12)  # a full turn in one second
 
 
-def test_overflowing_values_do_not_crash(tmp_path):
+def test_overflowing_values_do_not_crash(tmp_path, capsys):
     from animcli.cli.main import main
 
     p = tmp_path / "huge.yaml"
@@ -118,7 +118,8 @@ def test_overflowing_values_do_not_crash(tmp_path):
             main(args)
         except SystemExit as exc:
             code = exc.code
-        assert code in (0, 1)
+        err = capsys.readouterr().err
+        assert code in (0, 1) and "internal error" not in err and "Traceback" not in err, err
 
 
 def test_spline_with_half_turns_between_keys_stays_finite():
