@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from ..errors import ClipError
 from .atomic import atomic_file
 from .plot_data import PlotData
 
@@ -69,9 +70,12 @@ def draw(data: PlotData, path: str, size: tuple[int, int] | None = None) -> Plot
                          "axes.spines.top": False, "axes.spines.right": False}):  # fmt: skip
         fig = plt.figure(figsize=(width / DPI, height / DPI), dpi=DPI, layout="constrained")
         try:
-            result = _draw(fig, data, width, height)
-            fig.canvas.draw()
-            _record_pixels(fig, result, height)
+            try:
+                result = _draw(fig, data, width, height)
+                fig.canvas.draw()
+                _record_pixels(fig, result, height)
+            except (ValueError, OverflowError) as exc:  # matplotlib on values near the float limits
+                raise ClipError(f"cannot lay out axes for these values ({exc})", file=data.source) from None
             with atomic_file(path, "wb") as fh:
                 fig.savefig(fh, format=fmt, dpi=DPI)
         finally:

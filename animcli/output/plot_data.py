@@ -66,6 +66,7 @@ class PlotData:
     title: str
     panels: list[Panel]
     spheres: dict[str, list[SpherePath]] = field(default_factory=dict)
+    source: str = "<plot>"  # the file the data came from, for messages
 
 
 def _sample_times(clip: Clip) -> Array:
@@ -135,7 +136,7 @@ def from_clip(
         panels.append(panel)
         if velocity:
             speed_panels.append(speed)
-    return PlotData(clip.name, panels + speed_panels, spheres)
+    return PlotData(clip.name, panels + speed_panels, spheres, clip.source)
 
 
 def _values(curve: ScalarChannel | RotationChannel, t: Array, rep: Representation, clip: Clip) -> Array:
@@ -188,7 +189,7 @@ def from_table(title: str, header: list[str], data: Array, names: list[str] | No
         for c, j in enumerate(groups[g]):
             p.curves.append(Curve(header[j], t, data[:, j], None, "", c))
         panels.append(p)
-    return PlotData(title, panels)
+    return PlotData(title, panels, source=title)
 
 
 def table_channels(header: list[str]) -> list[str]:
