@@ -340,7 +340,7 @@ def plot(source: str, output: str, channels: str | None, rep: str, compare: str 
             raise click.UsageError("--velocity, --sphere and --compare need a clip, not a sample table")
         header, table = parse_table(text, name)
         names = _channel_list(table_channels(header), channels) if channels else None
-        data = from_table(os.path.splitext(os.path.basename(name))[0], header, table, names)
+        data = from_table(os.path.splitext(os.path.basename(name))[0], header, table, names, source=name)
     else:
         from .. import loader
 

@@ -169,7 +169,7 @@ def check_compare_modes(modes: list[str]) -> None:
 # --- from a sample table ------------------------------------------------------------------
 
 
-def from_table(title: str, header: list[str], data: Array, names: list[str] | None) -> PlotData:
+def from_table(title: str, header: list[str], data: Array, names: list[str] | None, source: str = "") -> PlotData:
     """Panels from CSV columns: ``t`` is time; columns ``NAME`` or ``NAME.part`` go to panel ``NAME``,
     derivative columns (``*.d``, ``*.wx|wy|wz``) to their own panel."""
     if "t" not in header:
@@ -189,7 +189,7 @@ def from_table(title: str, header: list[str], data: Array, names: list[str] | No
         for c, j in enumerate(groups[g]):
             p.curves.append(Curve(header[j], t, data[:, j], None, "", c))
         panels.append(p)
-    return PlotData(title, panels, source=title)
+    return PlotData(title, panels, source=source or title)
 
 
 def table_channels(header: list[str]) -> list[str]:
