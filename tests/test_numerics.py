@@ -58,7 +58,9 @@ def test_bezier_handles_reaching_past_their_segment():
     v = ch.sample(s)
     assert np.all(np.isfinite(v)) and np.all(np.isfinite(ch.sample(s, derivative=True)))
     np.testing.assert_allclose(ch.sample(t), p, atol=1e-12)
-    assert np.all(np.diff(s) > 0)
+    # each segment's handles reach 12 s in time over a 1 s segment: both are scaled by 1/12
+    scaled = [{"out": (5 / 12, 4 / 12)}, {"in": (-7 / 12, 2 / 12), "out": (9 / 12, -3 / 12)}, {"in": (-3 / 12, 1 / 12)}]
+    np.testing.assert_allclose(v, ScalarChannel(t, p, interp="bezier", options=scaled).sample(s), atol=1e-12)
 
 
 def test_keys_a_nanosecond_apart():

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import quaternion as npq
-from conftest import random_quats, same_rotation, uneven_times
+from conftest import random_quats, reference_fold, same_rotation, uneven_times
 from scipy.spatial.transform import Rotation, RotationSpline, Slerp
 
 from animcli import RotationChannel
@@ -233,16 +233,12 @@ def test_rotation_extrapolation(mode, keys, rng):
     period = t[-1] - t[0]
     s = rng.uniform(t[0] - 3 * period, t[-1] + 3 * period, 400)
     s = s[(s < t[0]) | (s > t[-1])]
-    k = np.floor((s - t[0]) / period)
-    r = s - t[0] - k * period
-    if mode == "pingpong":
-        expected = base.sample(np.where(k % 2 == 0, t[0] + r, t[-1] - r))
-    else:
-        expected = base.sample(t[0] + r)
-        if mode == "cycle-offset":
-            turn = scipy_rot(rot.quat_multiply(q[-1], rot.quat_conjugate(q[0])))
-            powers = Rotation.from_rotvec(k[:, None] * turn.as_rotvec())
-            expected = wxyz(powers * scipy_rot(expected))
+    inner, k = reference_fold(s, t[0], t[-1], mode)
+    expected = base.sample(inner)
+    if mode == "cycle-offset":
+        turn = scipy_rot(rot.quat_multiply(q[-1], rot.quat_conjugate(q[0])))
+        powers = Rotation.from_rotvec(k[:, None] * turn.as_rotvec())
+        expected = wxyz(powers * scipy_rot(expected))
     assert same_rotation(ch.sample(s), expected) < 1e-10
 
 

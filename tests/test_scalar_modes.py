@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import uneven_times
+from conftest import reference_fold, uneven_times
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.interpolate import Akima1DInterpolator, CubicHermiteSpline, CubicSpline, PchipInterpolator
@@ -271,18 +271,12 @@ def test_extrapolate_repeating(mode, ex_keys, rng):
     t, p = ex_keys
     ch = ScalarChannel(t, p, interp="natural", extrapolate=mode)
     base = ScalarChannel(t, p, interp="natural")
-    period = t[-1] - t[0]
     s = rng.uniform(-10, 15, 500)
     s = s[(s < t[0]) | (s > t[-1])]
-    k = np.floor((s - t[0]) / period)
-    r = (s - t[0]) - k * period
-    if mode == "pingpong":
-        inner = np.where(k % 2 == 0, t[0] + r, t[-1] - r)
-        expected = base.sample(inner)
-    else:
-        expected = base.sample(t[0] + r)
-        if mode == "cycle-offset":
-            expected = expected + k * (p[-1] - p[0])
+    inner, k = reference_fold(s, t[0], t[-1], mode)
+    expected = base.sample(inner)
+    if mode == "cycle-offset":
+        expected = expected + k * (p[-1] - p[0])
     np.testing.assert_allclose(ch.sample(s), expected, atol=1e-12)
 
 

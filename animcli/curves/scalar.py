@@ -110,7 +110,7 @@ class ScalarChannel:
         self._any_special = bool(np.any(self._special))
         self._all_linear = all(m == "linear" for m in seg_modes)
         self._knots = t[:-1].copy()
-        self._lengths = np.diff(t)
+        self._lengths = h
         self._spans = np.diff(p, axis=0)
         one = set(seg_modes)
         self._one_special = seg_modes[0] if len(one) == 1 and self._any_special else None
@@ -130,10 +130,10 @@ class ScalarChannel:
         cr = slope_rules.catmull_rom(t, p)
         by_mode: dict[str, tuple[Array, Array]] = {}
         for mode in needed:
-            if mode in ("catmull-rom", "natural", "pchip", "akima"):
-                fn = {"catmull-rom": slope_rules.catmull_rom, "natural": slope_rules.natural,
-                      "pchip": slope_rules.pchip, "akima": slope_rules.akima}[mode]  # fmt: skip
-                m = cr if mode == "catmull-rom" else fn(t, p)
+            if mode == "catmull-rom":
+                by_mode[mode] = (cr, cr)
+            elif mode in ("natural", "pchip", "akima"):
+                m = {"natural": slope_rules.natural, "pchip": slope_rules.pchip, "akima": slope_rules.akima}[mode](t, p)
                 by_mode[mode] = (m, m)
             elif mode == "tcb":
                 opt = self.options

@@ -139,7 +139,6 @@ def build_scene(clip: Clip, times: Array, settings: Settings) -> Scene:
         s, d = project(origins[k][:, None, :])
         screen_items.append(("dot", s, _darker(joint.color), d[:, 0] + 1e-6, np.full(frames, 1.0), None, None, ""))
         if joint.label:
-            s, d = project(origins[k][:, None, :])
             screen_items.append(("text", s, "#222222", np.full(frames, np.inf), None, None, None, joint.label))
     # fit the view once over all frames: equal aspect, a margin, never moving
     pix = [it[1] for it in screen_items if it[0] != "text"]
@@ -224,9 +223,9 @@ def _shape_items(joint: Joint, shape: Shape, pts: Array, world: Array, project: 
                               ""))  # fmt: skip
     elif shape.kind == "circle":
         s, d = project(pts)
-        linear = np.abs(np.linalg.det(world[:, :3, :3])) ** (1 / 3 if dim == 3 else 1 / 2)
-        if dim == 2:
-            linear = np.sqrt(np.abs(np.linalg.det(world[:, :2, :2])))
+        # a circle's radius scales with the transform's mean linear scale
+        n = 3 if dim == 3 else 2
+        linear = np.abs(np.linalg.det(world[:, :n, :n])) ** (1 / n)
         items.append(("circle", s, joint.color, d[:, 0], shape.radius * linear, None, None, ""))
     elif dim == 2:
         corners = pts[:, [0, 2, 6, 4, 0]]  # z = -d/2 face, as a closed outline
