@@ -408,6 +408,10 @@ def render(clip: str, output: str, fps: float | None, size: str | None, start: f
             raise click.BadParameter("expected AZ,EL in degrees", param_hint="--camera")
         cam = (cam_values[0], cam_values[1])
     check_output_target(output, [clip])
+    if is_dir:
+        from ..output.frames_folder import check_frames_folder
+
+        check_frames_folder(output, [clip])  # before any work: never a folder of the user's files
     loaded = read_clip(clip)
     if loaded.skeleton is None and not any(c.kind == "rotation" for c in loaded.channels.values()):
         raise Failure(f"{loaded.source}: nothing to render: the clip has no skeleton and no rotation channels")

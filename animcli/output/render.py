@@ -3,20 +3,19 @@
 Frames are drawn with Pillow (which imageio and matplotlib bring) at 3× the target size and
 box-filtered down, which antialiases every edge. For a GIF each frame is mapped to one fixed
 palette through a lookup table made once for the whole animation, so no frame is quantised on
-its own. Written atomically: a temporary file or folder beside the target, renamed at the end.
+its own. Written atomically: a temporary file beside the target (or frames in a temporary folder), moved
+into place at the end.
 """
 
 from __future__ import annotations
 
-import os
-import shutil
-import tempfile
 from collections.abc import Callable, Iterator
 
 import numpy as np
 from numpy.typing import NDArray
 
-from .atomic import OutputError, atomic_file
+from .atomic import atomic_file
+from .frames_folder import write_frames_folder
 from .scene import GRID_COLOR, TRAIL_COLOR, Item, Scene, hex_rgb
 
 SUPERSAMPLE = 3
@@ -146,31 +145,5 @@ def write_gif(scene: Scene, path: str, fps: float, progress: Progress | None = N
 
 
 def write_png_folder(scene: Scene, folder: str, progress: Progress | None = None) -> None:
-    """``frame_00000.png``, ... in ``folder``, filled in a temporary folder and renamed into place."""
-    target = os.path.abspath(folder.rstrip("/\\") or folder)
-    parent = os.path.dirname(target)
-    if not os.path.isdir(parent):
-        raise OutputError(f"{folder}: folder {parent} does not exist")
-    if os.path.exists(target) and not os.path.isdir(target):
-        raise OutputError(f"{folder}: exists and is not a folder")
-    try:
-        tmp = tempfile.mkdtemp(prefix=".animcli-", dir=parent)
-    except OSError as exc:
-        raise OutputError(f"{folder}: cannot write: {exc.strerror or exc}") from None
-    try:
-        for k, frame in enumerate(frames(scene)):
-            frame.save(os.path.join(tmp, f"frame_{k:05d}.png"), format="PNG")  # type: ignore[attr-defined]
-            if progress:
-                progress(k + 1, scene.frames)
-        old = None
-        if os.path.exists(target):
-            old = tempfile.mkdtemp(prefix=".animcli-old-", dir=parent)
-            os.rename(target, os.path.join(old, "previous"))
-        os.rename(tmp, target)
-        if old:
-            shutil.rmtree(old, ignore_errors=True)
-    except BaseException as exc:
-        shutil.rmtree(tmp, ignore_errors=True)
-        if isinstance(exc, OSError):
-            raise OutputError(f"{folder}: cannot write: {exc.strerror or exc}") from None
-        raise
+    """``frame_00000.png``, ... in ``folder`` (see ``frames_folder`` for which folders are used)."""
+    write_frames_folder(folder, frames(scene), scene.frames, progress)
