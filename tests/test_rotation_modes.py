@@ -67,37 +67,81 @@ def random_walk(rng, n, step=0.7):
     return rot.quat_sign_continuous(q)
 
 
-def test_squad_equals_numpy_quaternion(keys, grid, rng):
-    t, _ = keys
-    q = random_walk(rng, len(t))
-    ref = npq.as_float_array(npq.squad(npq.as_quat_array(q), t, grid))
-    assert same_rotation(RotationChannel(t, q, interp="squad").sample(grid), ref) < 1e-13
+def test_squad_equals_numpy_quaternion_on_even_keys(rng):
+    # SPEC §1: on evenly spaced keys squad is Shoemake's, as numpy-quaternion computes it
+    for start, dt in ((0.0, 1.0), (-0.4, 1 / 30), (2.0, 0.37)):
+        t = start + dt * np.arange(12)
+        q = random_walk(rng, len(t))
+        grid = np.linspace(t[0], t[-1], 3001)
+        ref = npq.as_float_array(npq.squad(npq.as_quat_array(q), t, grid))
+        assert same_rotation(RotationChannel(t, q, interp="squad").sample(grid), ref) < 1e-13
 
 
-def test_squad_stays_continuous_where_numpy_quaternion_jumps(keys, grid):
-    # keys far apart: numpy-quaternion's shorter-way final blend flips, and its curve jumps;
-    # ours blends along the arc as it is, equal to it wherever it does not flip
-    t, q = keys
-    ch = RotationChannel(t, q, interp="squad")
-    ours = ch.sample(grid)
-    ref = npq.as_float_array(npq.squad(npq.as_quat_array(q), t, grid))
+def squad_by_formula(t, q, s):
+    """SPEC §1's squad written out with numpy-quaternion's own log, exp and slerp."""
+    Q = npq.as_quat_array(q)
+    dt = np.diff(t)
+    L = [np.log(Q[i].inverse() * Q[i + 1]) for i in range(len(t) - 1)]  # half-angle (pure) quaternions
+    D = [L[0] / dt[0]] + [(L[i - 1] + L[i]) / (dt[i - 1] + dt[i]) for i in range(1, len(t) - 1)] + [L[-1] / dt[-1]]
+    out = []
+    for x in s:
+        i = min(max(int(np.searchsorted(t, x, side="right")) - 1, 0), len(t) - 2)
+        u = (x - t[i]) / dt[i]
+        a = Q[i] * np.exp((dt[i] * D[i] - L[i]) / 2)
+        b = Q[i + 1] * np.exp((L[i] - dt[i] * D[i + 1]) / 2)
+        p = npq.slerp_evaluate(Q[i], Q[i + 1], u)
+        r = npq.slerp_evaluate(a, b, u)
+        out.append(npq.as_float_array(npq.slerp_evaluate(p, r, 2 * u * (1 - u))))
+    return np.array(out)
 
-    def biggest_step(a):
-        return np.max(np.linalg.norm(np.diff(rot.quat_sign_continuous(a), axis=0), axis=1))
 
-    fine = np.linspace(grid[0], grid[-1], 10 * len(grid) - 9)
-    ref_fine = npq.as_float_array(npq.squad(npq.as_quat_array(q), t, fine))
-    # a jump does not shrink when the samples get ten times closer; continuous motion does
-    assert biggest_step(ref_fine) > 0.5 * biggest_step(ref) > 0.1
-    assert biggest_step(ch.sample(fine)) < 0.2 * biggest_step(ours)
-    from animcli.curves.timeline import segments
+def frame_like_times(rng, n):
+    """Key times on a 30 fps grid with gaps from one frame to two seconds, as real keys are."""
+    return np.cumsum(rng.choice([1, 1, 2, 5, 15, 60], size=n)) / 30.0
 
-    impl = ch._impl["squad"]
-    seg = segments(t, grid)
-    u = np.clip((grid - seg.take(t[:-1])) / seg.take(np.diff(t)), 0, 1)
-    no_flip = np.einsum("ij,ij->i", impl.outer.value(seg, u), impl.inner.value(seg, u)) >= 0
-    assert no_flip.mean() > 0.5
-    assert same_rotation(ours[no_flip], ref[no_flip]) < 1e-12
+
+def test_squad_on_uneven_keys_equals_the_formula(rng):
+    for _ in range(4):
+        t = frame_like_times(rng, 9)
+        q = random_walk(rng, len(t), 1.0)
+        s = rng.uniform(t[0], t[-1], 200)
+        assert same_rotation(RotationChannel(t, q, interp="squad").sample(s), squad_by_formula(t, q, s)) < 1e-12
+
+
+def test_squad_stays_near_keys_one_frame_apart():
+    # issue 10: keys at 0, 1/30 and 2 s only 15-25 degrees apart swung ~160 degrees away
+    t = np.array([0.0, 1 / 30, 2.0])
+    q = rot.quat_from_rotvec(np.deg2rad([[0, 0, 0], [0, 0, 15], [25, 0, 25]]))
+    s = np.linspace(0, 2, 4001)
+    out = RotationChannel(t, q, interp="squad").sample(s)
+    away = np.min([np.degrees(2 * np.arccos(np.clip(np.abs(out @ k), 0, 1))) for k in q], axis=0)
+    assert away.max() < 30
+
+
+def test_squad_is_continuous_and_c1_on_random_uneven_keys(rng):
+    # frame-like spacing and steps up to ~170 degrees: no jumps, and the analytic angular
+    # velocity left and right of every key agrees
+    for _ in range(5):
+        t = frame_like_times(rng, 10)
+        steps = rng.normal(size=(len(t), 3))
+        steps *= (rng.uniform(0.05, np.deg2rad(170), len(t)) / np.linalg.norm(steps, axis=1))[:, None]
+        q = np.empty((len(t), 4))
+        q[0] = rot.quat_from_rotvec(steps[0])
+        for j in range(1, len(t)):
+            q[j] = rot.quat_multiply(rot.quat_from_rotvec(steps[j]), q[j - 1])
+        ch = RotationChannel(t, q, interp="squad")
+        inner = t[1:-1]
+        h = 1e-9 * (1 + np.abs(inner))
+        left, right = ch.angular_velocity(inner - h), ch.angular_velocity(inner + h)
+        np.testing.assert_allclose(left, right, atol=1e-4 * (1 + np.abs(left).max()))
+        for i in range(len(t) - 1):  # within each segment: steps shrink with the sample spacing
+            coarse = np.linspace(t[i], t[i + 1], 201)
+            fine = np.linspace(t[i], t[i + 1], 2001)
+
+            def biggest_step(x):
+                return np.max(np.linalg.norm(np.diff(rot.quat_sign_continuous(ch.sample(x)), axis=0), axis=1))
+
+            assert biggest_step(fine) < 0.2 * biggest_step(coarse) + 1e-12
 
 
 def test_nlerp_definition(keys, rng):
@@ -178,8 +222,7 @@ def test_slerp_constant_angular_speed(keys):
 
 
 def test_squad_is_c1_and_spline_c2_at_keys(keys, rng):
-    # keys a random walk of up to ~70 degrees a step, as animation keys are; for keys nearly
-    # 180 degrees apart squad's shorter-way blends (as in numpy-quaternion) can break C1
+    # keys a random walk of up to ~70 degrees a step, as animation keys are
     t, _ = keys
     q = random_walk(rng, len(t), 1.2)
     h = 1e-7

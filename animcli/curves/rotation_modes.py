@@ -231,37 +231,31 @@ class Euler(Mode):
 
 
 class Squad(Mode):
-    """Shoemake's squad with numpy-quaternion's time-weighted control points::
+    """Shoemake's squad with per-side control points from time-weighted key rates (SPEC §1)::
 
-        a_i = q_i exp((-L_i + L_{i-1} Δ_i/Δ_{i-1}) / 4)
-        b_i = q_{i+1} exp(-(L_{i+1} Δ_i/Δ_{i+1} - L_i) / 4),   L_i = log(q_i⁻¹ q_{i+1})
-        squad(u) = slerp(slerp(q_i, q_{i+1}, u), slerp(a_i, b_i, u), 2u(1 - u))
+        L_i = log(q_i⁻¹ q_{i+1})   (half rotation vectors),   Δ_i = t_{i+1} - t_i
+        D_i = (L_{i-1} + L_i) / (Δ_{i-1} + Δ_i),   D_0 = L_0/Δ_0,   D_n = L_{n-1}/Δ_{n-1}
+        a_i = q_i exp((Δ_i D_i - L_i)/2),   b_{i+1} = q_{i+1} exp((L_i - Δ_i D_{i+1})/2)
+        squad(u) = slerp(slerp(q_i, q_{i+1}, u), slerp(a_i, b_{i+1}, u), 2u(1 - u))
 
-    with ``a_0 = q_0`` and ``b_{n-1} = q_n``. As in numpy-quaternion the inner arc (a to b)
-    takes the shorter way and the outer arc follows the keys' signs (the shorter way too unless the
-    channel says ``shortest: false``). The final blend is Shoemake's plain slerp: numpy-quaternion
-    takes the shorter way there too, which makes its curve jump wherever the two arcs' points
-    pass 90° apart on the 4D sphere (keys far apart); without that flip the two agree everywhere
-    else and this curve stays continuous.
+    Every slerp follows its arc as given (no sign flips), so the curve moves continuously; the
+    rate leaving and arriving at key i is ``2 D_i`` in the key's frame on both sides, so the curve
+    is C1 at the keys for any spacing. On evenly spaced keys this is Shoemake's squad.
     """
 
     def __init__(self, times: Array, quats: Array, order: str = "ZYX", euler_keys: Array | None = None) -> None:
         super().__init__(times, quats, order, euler_keys)
         q = quats
-        k = len(q)
-        dt = np.diff(times)
+        dt = np.diff(times)[:, None]
         logs = rot.quat_log(rot.quat_multiply(rot.quat_conjugate(q[:-1]), q[1:]))  # (K-1, 3)
-        a = q[:-1].copy()
-        b = q[1:].copy()
-        if k > 2:
-            ratio_a = (dt[1:] / dt[:-1])[:, None]
-            a[1:] = rot.quat_multiply(q[1:-1], rot.quat_exp(0.25 * (-logs[1:] + logs[:-1] * ratio_a)))
-            ratio_b = (dt[:-1] / dt[1:])[:, None]
-            b[:-1] = rot.quat_multiply(q[1:-1], rot.quat_exp(-0.25 * (logs[1:] * ratio_b - logs[:-1])))
-        self.a, self.b = a, b
+        rates = np.empty((len(q), 3))
+        rates[0] = logs[0] / dt[0]
+        rates[-1] = logs[-1] / dt[-1]
+        rates[1:-1] = (logs[:-1] + logs[1:]) / (dt[:-1] + dt[1:])
+        self.a = rot.quat_multiply(q[:-1], rot.quat_exp(0.5 * (dt * rates[:-1] - logs)))
+        self.b = rot.quat_multiply(q[1:], rot.quat_exp(0.5 * (logs - dt * rates[1:])))
         self.outer = Arcs(q[:-1], q[1:])
-        b = np.where(np.sum(a * b, axis=-1, keepdims=True) < 0, -b, b)
-        self.inner = Arcs(a, b)
+        self.inner = Arcs(self.a, self.b)
 
     def value(self, seg: Segments, u: Array) -> Array:
         p = self.outer.value(seg, u)
