@@ -29,6 +29,7 @@ class Channel:
     dim: int
     key_times: Array
     modes: list[str]
+    written_angles: Array | None = None  # (K, 3) Euler keys as written in the channel's order, file units; NaN rows
 
 
 @dataclass

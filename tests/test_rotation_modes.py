@@ -138,7 +138,7 @@ def test_squad_is_continuous_and_c1_on_random_uneven_keys(rng):
             coarse = np.linspace(t[i], t[i + 1], 201)
             fine = np.linspace(t[i], t[i + 1], 2001)
 
-            def biggest_step(x):
+            def biggest_step(x, ch=ch):
                 return np.max(np.linalg.norm(np.diff(rot.quat_sign_continuous(ch.sample(x)), axis=0), axis=1))
 
             assert biggest_step(fine) < 0.2 * biggest_step(coarse) + 1e-12

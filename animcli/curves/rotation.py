@@ -16,8 +16,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from .. import rotations as rot
 from .easing import css_cubic_bezier, ease, is_easing
-from .rotation_modes import MODES, ROTATION_MODES, Mode
-from .timeline import ROTATION_EXTRAPOLATION, fold, pin_ends, segments
+from .rotation_modes import MODES, ROTATION_MODES, TWO_PI, Euler, Mode
+from .timeline import ROTATION_EXTRAPOLATION, Segments, fold, pin_ends, segments
 
 CHUNK = 32768
 
@@ -106,46 +106,77 @@ class RotationChannel:
 
     def sample(self, t: ArrayLike) -> Array:
         """Unit quaternions ``t.shape + (4,)`` (w, x, y, z) at times ``t``."""
-        return self._sample(t, False)
+        return self._sample(t, "value")
 
     def angular_velocity(self, t: ArrayLike) -> Array:
         """World-frame angular velocity ``t.shape + (3,)`` in radians per second, analytic."""
-        return self._sample(t, True)
+        return self._sample(t, "rate")
 
-    def _sample(self, t: ArrayLike, rate: bool) -> Array:
+    @property
+    def interpolates_angles(self) -> bool:
+        """Whether every segment lerps Euler angles in ``order`` (the ``euler`` mode) and the
+        extrapolation keeps them angles, so :meth:`euler_angles` can give them directly."""
+        return all(m == "euler" for m in self.modes[:-1] or self.modes) and self.extrapolate != "cycle-offset"
+
+    def euler_angles(self, t: ArrayLike) -> Array:
+        """Euler angles ``t.shape + (3,)`` (radians, in ``order``) as the ``euler`` mode
+        interpolates them: the written angles at the keys, continuous between. ``cycle``
+        repeats them shifted by the whole turns between the end keys. Only for channels that
+        :attr:`interpolates_angles` (``ValueError`` otherwise)."""
+        if not self.interpolates_angles:
+            raise ValueError("euler_angles needs a channel whose every segment is in the euler mode")
+        return self._sample(t, "angles")
+
+    def _sample(self, t: ArrayLike, what: str) -> Array:
         t = np.asarray(t, dtype=np.float64)
         flat = t.reshape(-1)
-        width = 3 if rate else 4
+        width = 4 if what == "value" else 3
         if len(self.times) == 1:
-            out = np.zeros((len(flat), 3)) if rate else np.repeat(self.quats, len(flat), axis=0)
+            if what == "value":
+                out = np.repeat(self.quats, len(flat), axis=0)
+            elif what == "rate":
+                out = np.zeros((len(flat), 3))
+            else:
+                out = np.repeat(self._key_angles()[:1], len(flat), axis=0)
             return out.reshape((*t.shape, width))
         if len(flat) <= CHUNK:
-            out = self._evaluate(flat, rate)
+            out = self._evaluate(flat, what)
         else:
             # cache-sized blocks: the temporaries stay in cache
             out = np.empty((len(flat), width))
             for a in range(0, len(flat), CHUNK):
-                out[a : a + CHUNK] = self._evaluate(flat[a : a + CHUNK], rate)
+                out[a : a + CHUNK] = self._evaluate(flat[a : a + CHUNK], what)
         return out.reshape((*t.shape, width))
 
-    def _evaluate(self, t: Array, rate: bool) -> Array:
+    def _key_angles(self) -> Array:
+        """The keys' Euler angles ``(K, 3)`` as the euler mode uses them (radians)."""
+        impl = self._impl.get("euler")
+        if isinstance(impl, Euler):
+            return impl.e
+        return Euler(self.times, self.quats, self.order, self.euler_keys).e
+
+    def _evaluate(self, t: Array, what: str) -> Array:
         t0, tn = float(self.times[0]), float(self.times[-1])
         if self.extrapolate == "constant":
-            return self._inside(t, rate, hold_ends=True)
+            return self._inside(t, what, hold_ends=True)
         t_in, k, direction = fold(t, t0, tn, self.extrapolate)
-        out = self._inside(t_in, rate)
-        if rate:
+        out = self._inside(t_in, what)
+        if what == "rate":
             out *= direction[:, None]
+        elif what == "angles" and self.extrapolate == "cycle":
+            e = self._key_angles()
+            out += k[:, None] * (TWO_PI * np.round((e[-1] - e[0]) / TWO_PI))
         if self.extrapolate == "cycle-offset" and np.any(k != 0):
             turn = rot.quat_multiply(self.quats[-1], rot.quat_conjugate(self.quats[0]))
             power = rot.quat_from_rotvec(k[:, None] * 2.0 * rot.quat_log(turn))
-            out = rot.quat_rotate(power, out) if rate else rot.quat_multiply(power, out)
+            out = rot.quat_rotate(power, out) if what == "rate" else rot.quat_multiply(power, out)
         return out
 
-    def _inside(self, t: Array, rate: bool, hold_ends: bool = False) -> Array:
-        """Quaternions (or angular velocities) inside ``[t_0, t_n]``; with ``hold_ends`` also
-        outside, holding the end keys (angular velocity 0)."""
+    def _inside(self, t: Array, what: str, hold_ends: bool = False) -> Array:
+        """Quaternions, angular velocities or Euler angles inside ``[t_0, t_n]``; with
+        ``hold_ends`` also outside, holding the end keys (angular velocity 0)."""
         times, q = self.times, self.quats
+        rate = what == "rate"
         seg = segments(times, t)
         u = t - seg.take(self._knots)
         u *= seg.take(self._inv_length)
@@ -158,17 +189,19 @@ class RotationChannel:
             du_dt = du_dt * du
         if len(self._impl) == 1:
             impl = next(iter(self._impl.values()))
-            out = impl.rate(seg, u) if rate else impl.value(seg, u)
+            out = _segment_math(impl, what, seg, u)
         else:
-            out = np.empty((len(t), 3 if rate else 4))
+            out = np.empty((len(t), 4 if what == "value" else 3))
             codes = self._codes[seg.index]
             for code, name in enumerate(self._names):
                 rows = np.nonzero(codes == code)[0]
                 if len(rows):
-                    impl, sub = self._impl[name], seg.subset(rows)
-                    out[rows] = impl.rate(sub, u[rows]) if rate else impl.value(sub, u[rows])
+                    out[rows] = _segment_math(self._impl[name], what, seg.subset(rows), u[rows])
         if rate:
             out *= np.asarray(du_dt)[:, None] if np.ndim(du_dt) else du_dt
+        if what == "angles":
+            e = self._key_angles()
+            return pin_ends(out, t, times, e[0], e[-1], seg, False, hold_ends)
         return pin_ends(out, t, times, q[0], q[-1], seg, rate, hold_ends)
 
     def _ease(self, i: NDArray[np.intp], u: Array) -> tuple[Array, Array]:
@@ -188,3 +221,12 @@ class RotationChannel:
 
 
 __all__ = ["ROTATION_MODES", "RotationChannel"]
+
+
+def _segment_math(impl: Mode, what: str, seg: Segments, u: Array) -> Array:
+    if what == "rate":
+        return impl.rate(seg, u)
+    if what == "angles":
+        assert isinstance(impl, Euler)
+        return impl.angles(seg, u)
+    return impl.value(seg, u)

@@ -209,8 +209,12 @@ class Euler(Mode):
         self.e = unwrap_angles(principal, written)
         self.de = np.diff(self.e, axis=0)
 
+    def angles(self, seg: Segments, u: Array) -> Array:
+        """The interpolated angles ``(M, 3)`` (radians) themselves."""
+        return seg.take(self.e[:-1]) + _col(u) * seg.take(self.de)
+
     def value(self, seg: Segments, u: Array) -> Array:
-        return rot.quat_from_euler(seg.take(self.e[:-1]) + _col(u) * seg.take(self.de), self.order)
+        return rot.quat_from_euler(self.angles(seg, u), self.order)
 
     def rate(self, seg: Segments, u: Array) -> Array:
         rates = seg.take(self.de)

@@ -312,8 +312,9 @@ def _rotation_channel(
                     "more than 180 degrees from the previous key; with 'shortest: false' it turns the long way",
                     ctx.file, *_mark(keys[i]), f"{where}.keys[{i}]"))  # fmt: skip
     curve = RotationChannel(np.array(times), qa, modes, extrapolate, shortest, eases, order,
-                            np.array(euler_rows), options)  # fmt: skip
-    channel = Channel(name, "rotation", curve, 4, np.array(times), modes)
+                            np.array(euler_rows) * angle_scale, options)  # fmt: skip
+    written = np.array(euler_rows) if info.euler_keyed else None
+    channel = Channel(name, "rotation", curve, 4, np.array(times), modes, written)
     return ParsedChannel(channel, info)
 
 
@@ -333,8 +334,8 @@ def _orientation(
     index: int,
 ) -> tuple[tuple[str, str], list[float], list[float]]:
     """The key's orientation as ``((form, order), numbers, euler)``, checked here and turned into
-    quaternions for all keys at once by ``_to_quats``. ``euler`` holds the angles in radians when
-    the key is written as Euler angles in the channel's order (NaN otherwise)."""
+    quaternions for all keys at once by ``_to_quats``. ``euler`` holds the written angles (file
+    units) when the key is written as Euler angles in the channel's order (NaN otherwise)."""
     forms = [f for f in ROTATION_FORMS if f in extra]
     if "angle" in extra and "axis" not in extra:
         raise ctx.error(extra["angle"], f"{kw}.angle", "'angle' goes with 'axis'")
@@ -365,9 +366,9 @@ def _orientation(
         order = channel_order
         if "order" in extra:
             order = N.choice(extra["order"], ctx, f"{kw}.order", rot.EULER_ORDERS, "Euler order")
-        angles = [a * scale for a in N.numbers(node, ctx, fw, 3)]
+        written = N.numbers(node, ctx, fw, 3)
         info.euler_keyed = True
-        return ("euler", order), angles, (angles if order == channel_order else nan)
+        return ("euler", order), [a * scale for a in written], (written if order == channel_order else nan)
     if form in ("rpy", "rotvec"):
         if form == "rpy":
             info.euler_keyed = True

@@ -14,7 +14,7 @@ from ..curves.rotation import RotationChannel
 from ..curves.rotation_modes import ROTATION_MODES
 from ..curves.scalar import SCALAR_MODES, ScalarChannel
 from ..errors import ClipError
-from .table import Representation
+from .table import Representation, RotationColumns
 
 Array = NDArray[np.float64]
 SAMPLES = 600
@@ -115,7 +115,7 @@ def from_clip(
         inside = (t >= ch.key_times[0]) & (t <= ch.key_times[-1])
         for mode, curve in variants:
             suffix = f" [{mode}]" if compare else ""
-            values = _values(curve, t, rep, clip)
+            values = _values(curve, t, rep, clip, ch.written_angles)
             for c, label in enumerate(labels):
                 panel.curves.append(Curve(label + suffix, t, values[:, c], None if compare else inside, mode, c))
             if velocity:
@@ -131,7 +131,7 @@ def from_clip(
                 pts = rot.quat_rotate(curve.sample(t), REFERENCE)
                 kp = rot.quat_rotate(curve.quats, REFERENCE)
                 spheres.setdefault(name, []).append(SpherePath(f"{name}{suffix}", pts, kp, mode))
-        key_values = _values(ch.curve, ch.key_times, rep, clip)
+        key_values = _key_values(ch.curve, t, ch.key_times, rep, clip, ch.written_angles)
         panel.keys = Keys(ch.key_times, key_values, ch.modes)
         panels.append(panel)
         if velocity:
@@ -139,15 +139,27 @@ def from_clip(
     return PlotData(clip.name, panels + speed_panels, spheres, clip.source)
 
 
-def _values(curve: ScalarChannel | RotationChannel, t: Array, rep: Representation, clip: Clip) -> Array:
+def _values(curve: ScalarChannel | RotationChannel, t: Array, rep: Representation, clip: Clip,
+            written: Array | None = None) -> Array:  # fmt: skip
     """The plotted values; numbers that overflowed are left out (NaN: a gap in the line)."""
     with np.errstate(all="ignore"):
         if isinstance(curve, RotationChannel):
-            q = rot.quat_sign_continuous(curve.sample(t))
-            out = rep.convert(q, clip.angle_scale)
+            out = RotationColumns(rep, curve, clip.angle_scale, written)(t, curve.sample(t))
         else:
             out = curve.sample(t).reshape(len(t), -1)
     return np.where(np.isfinite(out), out, np.nan)
+
+
+def _key_values(curve: ScalarChannel | RotationChannel, t: Array, key_times: Array, rep: Representation,
+                clip: Clip, written: Array | None = None) -> Array:  # fmt: skip
+    """The values at the keys, on the same branch of the angles as the drawn curve."""
+    if not isinstance(curve, RotationChannel) or rep.kind in ("quat", "matrix"):
+        return _values(curve, key_times, rep, clip, written)
+    both = np.concatenate((t, key_times))
+    order = np.argsort(both, kind="stable")
+    values = np.empty((len(both), len(rep.suffixes())))
+    values[order] = _values(curve, both[order], rep, clip, written)
+    return values[len(t) :]
 
 
 def _variants(

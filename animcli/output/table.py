@@ -16,6 +16,8 @@ from numpy.typing import NDArray
 
 from .. import rotations as rot
 from ..clip import Clip
+from ..curves.rotation import RotationChannel
+from .angle_columns import axis_angle_columns, continuous_rotvecs, continuous_triples
 from .formatting import formatted_blocks, number_formatter
 
 Array = NDArray[np.float64]
@@ -69,6 +71,64 @@ class Representation:
         return rot.rpy_from_quat(q) / angle_scale
 
 
+class RotationColumns:
+    """One rotation channel's columns in ``rep``, continuous along time from block to block
+    (see ``angle_columns``); angles in file units (``angle_scale`` radians each).
+
+    An ``euler``-mode channel shown in its own order gives the angles it interpolates, so its
+    written angles come back at its keys."""
+
+    def __init__(self, rep: Representation, curve: RotationChannel, angle_scale: float,
+                 written: Array | None = None) -> None:  # fmt: skip
+        self.rep, self.curve, self.scale, self.written = rep, curve, angle_scale, written
+        self.direct = rep.kind == "euler" and rep.order == curve.order and curve.interpolates_angles
+        self.proper = rep.kind == "euler" and rep.order[0].lower() == rep.order[2].lower()
+        self.last_quat: Array | None = None
+        self.last: Array | None = None  # last angles or rotation vector, radians
+        self.last_axis: Array | None = None
+
+    def __call__(self, t: Array, q: Array) -> Array:
+        """Columns ``(M, C)`` for samples at ``t (M,)`` with quaternions ``q (M, 4)``."""
+        kind = self.rep.kind
+        if kind == "quat":
+            v = rot.quat_sign_continuous(q if self.last_quat is None else np.concatenate((self.last_quat[None], q)))
+            v = v if self.last_quat is None else v[1:]
+            if len(v):
+                self.last_quat = v[-1]
+            return v
+        if kind == "matrix":
+            return rot.matrix_from_quat(q).reshape(len(q), 9)
+        if kind in ("euler", "rpy"):
+            if self.direct:
+                out = self.curve.euler_angles(t)
+            else:
+                principal = rot.euler_from_quat(q, self.rep.order) if kind == "euler" else rot.rpy_from_quat(q)
+                out = continuous_triples(principal, self.proper, self.last)
+        else:
+            out = continuous_rotvecs(q, self.last)
+        if len(out):
+            self.last = out[-1]
+        if self.direct:
+            return self._at_keys(t, out / self.scale)
+        if kind == "axis-angle":
+            columns = axis_angle_columns(out, self.last_axis)
+            if len(columns):
+                self.last_axis = columns[-1, :3]
+            columns[:, 3] /= self.scale
+            return columns
+        return out / self.scale
+
+    def _at_keys(self, t: Array, angles: Array) -> Array:
+        """The written angles (file units, exactly as in the file) at the keys' own times."""
+        if self.written is None or len(t) == 0:
+            return angles
+        keys = self.curve.times
+        i = np.clip(np.searchsorted(keys, t), 0, len(keys) - 1)
+        hit = (keys[i] == t) & np.all(np.isfinite(self.written[i]), axis=1)
+        angles[hit] = self.written[i[hit]]
+        return angles
+
+
 @dataclass
 class TableSpec:
     """What goes into a table: the channels (in file order), the representation and extras."""
@@ -103,23 +163,16 @@ class TableSpec:
         return cols
 
     def chunks(self, times: Iterable[Array]) -> Iterator[Array]:
-        """Blocks ``(m, C)`` of the table, one per block of times, quaternions sign-continuous."""
-        last: dict[str, Array] = {}
+        """Blocks ``(m, C)`` of the table, one per block of times, rotation columns continuous."""
+        columns = {name: RotationColumns(self.rep, ch.curve, self.clip.angle_scale, ch.written_angles)
+                   for name, ch in self.clip.channels.items() if isinstance(ch.curve, RotationChannel)}  # fmt: skip
         for t in times:
             values = self.clip.sample(t, self.names)
             blocks: list[Array] = [t[:, None]]
             for name in self.names:
-                ch = self.clip.channels[name]
                 v = values[name]
-                if ch.kind == "rotation":
-                    if name in last:
-                        v = np.concatenate((last[name][None], v))
-                        v = rot.quat_sign_continuous(v)[1:]
-                    else:
-                        v = rot.quat_sign_continuous(v)
-                    if len(v):
-                        last[name] = v[-1]
-                    v = self.rep.convert(v, self.clip.angle_scale)
+                if name in columns:
+                    v = columns[name](t, v)
                 blocks.append(v.reshape(len(t), -1))
             if self.extra is not None:
                 blocks += [col.reshape(len(t), 1) for _, col in self.extra(t)]
