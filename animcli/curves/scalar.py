@@ -140,14 +140,17 @@ class ScalarChannel:
                 tcb = [[float(o.get(f, 0.0)) for o in opt] for f in ("tension", "continuity", "bias")]
                 by_mode[mode] = slope_rules.tcb(t, p, *(np.array(a) for a in tcb))
             else:  # hermite: explicit slopes, catmull-rom where missing
+                # a key's 'out' belongs to the segment leaving it, its 'in' to the one arriving,
+                # so only the sides that are hermite segments read them (a bezier neighbour's
+                # handles are [dt, dv] pairs, not slopes)
                 mi, mo = cr.copy(), cr.copy()
                 for j, o in enumerate(self.options):
-                    if "slope" in o:
-                        mi[j] = mo[j] = o["slope"]
-                    if "in" in o:
-                        mi[j] = o["in"]
-                    if "out" in o:
-                        mo[j] = o["out"]
+                    arriving = j > 0 and seg_modes[j - 1] == "hermite"
+                    leaving = j < len(seg_modes) and seg_modes[j] == "hermite"
+                    if arriving:
+                        mi[j] = o.get("in", o.get("slope", mi[j]))
+                    if leaving:
+                        mo[j] = o.get("out", o.get("slope", mo[j]))
                 by_mode[mode] = (mi, mo)
         # segment i uses the outgoing slope of key i and the incoming slope of key i+1,
         # both by segment i's mode

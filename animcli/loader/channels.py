@@ -196,6 +196,16 @@ def _handle(node: yaml.Node, ctx: N.Ctx, where: str, width: int, vector: bool, i
     return dt, dv
 
 
+def _governed(node: yaml.Node, field: str, mode: str, ok: bool, arriving: str | None, leaving: str | None,
+              ctx: N.Ctx, kw: str) -> None:  # fmt: skip
+    """Refuse a per-key option that no segment governed by ``mode`` beside the key takes."""
+    if ok:
+        return
+    around = " and ".join(f"{m} {side}" for m, side in ((arriving, "arriving"), (leaving, "leaving")) if m)
+    raise ctx.error(node, f"{kw}.{field}", f"'{field}' is an option of {mode} segments, and the segments here are "
+                                           f"{around or 'none'}")  # fmt: skip
+
+
 def _scalar_options(
     i: int,
     raw: list[dict[str, yaml.Node]],
@@ -209,36 +219,35 @@ def _scalar_options(
 ) -> dict[str, Any]:
     opts: dict[str, Any] = dict(channel_opts)
     extra = raw[i]
+    last = i == len(modes) - 1
+    # the modes of the segments arriving at and leaving this key (None outside the keys)
+    arriving = modes[i - 1] if i > 0 else None
+    leaving = modes[i] if not last else None
+    sides = {m for m in (arriving, leaving) if m is not None}
     for f in ("tension", "continuity", "bias"):
         if f in extra:
+            _governed(extra[f], f, "tcb", "tcb" in sides, arriving, leaving, ctx, kw)
             opts[f] = N.number(extra[f], ctx, f"{kw}.{f}")
     if "bezier" in extra:
+        _governed(extra["bezier"], "bezier", "cubic-bezier", leaving == "cubic-bezier", None, leaving, ctx, kw)
         opts["bezier"] = _css(extra["bezier"], ctx, f"{kw}.bezier")
-    last = i == len(modes) - 1
     if modes[i] == "cubic-bezier" and not last and "bezier" not in opts:
         raise ctx.error(None, kw, "cubic-bezier needs 'bezier: [x1, y1, x2, y2]' on the key or the channel")
     if "slope" in extra:
+        _governed(extra["slope"], "slope", "hermite", "hermite" in sides, arriving, leaving, ctx, kw)
         opts["slope"] = _slope(extra["slope"], ctx, f"{kw}.slope", width, vector)
     # 'out' belongs to the segment leaving this key, 'in' to the one arriving at it
-    for f, seg in (("out", i if not last else None), ("in", i - 1 if i > 0 else None)):
+    for f, seg_mode in (("out", leaving), ("in", arriving)):
         if f not in extra:
             continue
-        seg_mode = modes[seg] if seg is not None else None
         if seg_mode == "bezier":
             opts[f] = _handle(extra[f], ctx, f"{kw}.{f}", width, vector, incoming=(f == "in"))
         elif seg_mode == "hermite":
             opts[f] = _slope(extra[f], ctx, f"{kw}.{f}", width, vector)
         else:
-            node = extra[f]
-            warnings.append(
-                ClipWarning(
-                    f"'{f}' has no effect here (the segment is {seg_mode or 'outside the keys'})",
-                    ctx.file,
-                    node.start_mark.line + 1,
-                    node.start_mark.column + 1,
-                    f"{kw}.{f}",
-                )
-            )
+            side = "leaving" if f == "out" else "arriving at"
+            what = f"the segment {side} this key is {seg_mode}" if seg_mode else f"no segment is {side} this key"
+            raise ctx.error(extra[f], f"{kw}.{f}", f"'{f}' is a hermite slope or a bezier handle, but {what}")
     return opts
 
 
