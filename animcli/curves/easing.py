@@ -108,21 +108,31 @@ _IN_FOR_IN_OUT: dict[str, Fn] = {**_IN, "back": _back(BACK_OVERSHOOT * 1.525), "
 
 
 def ease(name: str, u: Array) -> tuple[Array, Array]:
-    """Progress ``e(u)`` and its derivative ``de/du`` for easing ``name`` at ``u`` (any shape)."""
+    """Progress ``e(u)`` and its derivative ``de/du`` for easing ``name`` at ``u`` (any shape).
+
+    ``e(0) = 0`` and ``e(1) = 1`` exactly (the published formulas leave a rounding error there,
+    ``back-out`` gives 1.1e-16 at 0), so an eased segment starts and ends on its keys exactly."""
     family, _, form = name.partition("-")
     if family not in _IN or form not in FORMS:
         raise ValueError(f"unknown easing {name!r}")
     u = np.asarray(u, dtype=np.float64)
     if form == "in":
-        return _IN[family](u)
-    if form == "out":
+        v, d = _IN[family](u)
+    elif form == "out":
         v, d = _IN[family](1.0 - u)
-        return 1.0 - v, d
-    f = _IN_FOR_IN_OUT[family]
-    first = u < 0.5
-    v1, d1 = f(np.where(first, 2.0 * u, 0.0))
-    v2, d2 = f(np.where(first, 0.0, 2.0 - 2.0 * u))
-    return np.where(first, 0.5 * v1, 1.0 - 0.5 * v2), np.where(first, d1, d2)
+        v = 1.0 - v
+    else:
+        f = _IN_FOR_IN_OUT[family]
+        first = u < 0.5
+        v1, d1 = f(np.where(first, 2.0 * u, 0.0))
+        v2, d2 = f(np.where(first, 0.0, 2.0 - 2.0 * u))
+        v, d = np.where(first, 0.5 * v1, 1.0 - 0.5 * v2), np.where(first, d1, d2)
+    return pin_unit_ends(v, u), d
+
+
+def pin_unit_ends(v: Array, u: Array) -> Array:
+    """``v`` with exactly 0 where ``u == 0`` and 1 where ``u == 1``."""
+    return np.where(u == 0.0, 0.0, np.where(u == 1.0, 1.0, v))
 
 
 def unit_cubic_bezier(p1: float | Array, p2: float | Array, s: Array) -> tuple[Array, Array]:
@@ -212,6 +222,7 @@ def css_cubic_bezier(
     u = np.asarray(u, dtype=np.float64)
     s = solve_unit_bezier(x1, x2, u)
     y, dy = unit_cubic_bezier(y1, y2, s)
+    y = pin_unit_ends(y, u)
     _, dx = unit_cubic_bezier(x1, x2, s)
     with np.errstate(divide="ignore", invalid="ignore"):
         slope = np.where(dx > 0, dy / np.where(dx > 0, dx, 1.0), np.where(dy == 0, 0.0, np.inf * np.sign(dy)))

@@ -199,6 +199,14 @@ class RotationChannel:
                     out[rows] = _segment_math(self._impl[name], what, seg.subset(rows), u[rows])
         if rate:
             out *= np.asarray(du_dt)[:, None] if np.ndim(du_dt) else du_dt
+        elif what == "value":
+            # modes that normalise or go through rotation vectors or angles land on a key only
+            # to rounding: at a key's own time the output is that key (with the mode's sign)
+            at_key = np.nonzero(u == 0.0)[0]
+            if len(at_key):
+                key = seg.subset(at_key).take(q[:-1])
+                sign = np.where(np.einsum("ij,ij->i", key, out[at_key]) < 0, -1.0, 1.0)
+                out[at_key] = key * sign[:, None]
         if what == "angles":
             e = self._key_angles()
             return pin_ends(out, t, times, e[0], e[-1], seg, False, hold_ends)
