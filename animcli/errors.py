@@ -6,7 +6,28 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 
 
-class ClipError(Exception):
+class AnimcliError(Exception):
+    """The base of every error animcli raises on purpose; the command line prints its one-line
+    ``str()`` and exits with ``exit_code`` (1: bad input or failed work, 2: bad usage)."""
+
+    exit_code = 1
+
+
+class UsageError(AnimcliError):
+    """Options that contradict each other or ask for the impossible (exit 2)."""
+
+    exit_code = 2
+
+
+class LimitError(AnimcliError):
+    """The job asks for more than a safety limit allows (too many samples or frames)."""
+
+
+class OutputError(AnimcliError):
+    """The output could not be written (a missing folder, no permission, a full disk)."""
+
+
+class ClipError(AnimcliError):
     """A clip that cannot be used, with where it went wrong.
 
     ``file``, ``line`` and ``col`` (1-based, ``None`` when unknown) point into the source text;

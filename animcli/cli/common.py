@@ -13,14 +13,14 @@ from typing import IO, Any, TypeVar
 import click
 
 from ..clip import Clip
-from ..errors import ClipError, ClipWarning
-from ..output.atomic import OutputError, atomic_file, same_file
+from ..errors import AnimcliError, ClipWarning, UsageError
+from ..output.atomic import atomic_file, same_file
 
 F = TypeVar("F", bound=Callable[..., Any])
 PROG = "animcli"
 
 
-class Failure(Exception):
+class Failure(AnimcliError):
     """A failed job (exit 1) with a one-line message."""
 
 
@@ -43,11 +43,15 @@ def handles_errors(fn: F) -> F:
     def wrapper(*args: Any, debug: bool = False, **kwargs: Any) -> Any:
         try:
             return fn(*args, **kwargs)
-        except (ClipError, Failure, OutputError) as exc:
+        except UsageError as exc:  # the same line and exit 2 as click's own usage errors
+            if debug:
+                traceback.print_exc()
+            raise click.UsageError(str(exc), ctx=click.get_current_context(silent=True)) from None
+        except AnimcliError as exc:
             if debug:
                 traceback.print_exc()
             error_line(str(exc))
-            sys.exit(1)
+            sys.exit(exc.exit_code)
         except BrokenPipeError:
             _quiet_stdout()
             sys.exit(0)

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 import os
 import sys
 
@@ -10,7 +9,7 @@ import click
 import numpy as np
 
 from .. import __version__
-from ..errors import suggestion
+from ..errors import UsageError, suggestion
 from .common import (
     Failure,
     check_output_target,
@@ -103,45 +102,17 @@ def interpolate(clip: str, output: str | None, fps: float | None, step: float | 
     from ..output.table import Representation, TableSpec, write_delimited, write_json
     from ..timegrid import TimeGrid
 
-    chosen = [name for name, flag in (("--fps", fps), ("--step", step), ("--samples", samples), ("--times", times))
-              if flag is not None]  # fmt: skip
-    if len(chosen) > 1:
-        raise click.UsageError(f"{' and '.join(chosen)} both choose the sample times; give one")
-    if times is not None and (start is not None or end is not None):
-        raise click.UsageError("--times gives the sample times; it does not go with --start or --end")
-    if fps is not None and not (fps > 0 and math.isfinite(fps)):
-        raise click.BadParameter("must be a positive number", param_hint="--fps")
-    if step is not None and not (step > 0 and math.isfinite(step)):
-        raise click.BadParameter("must be a positive number", param_hint="--step")
-    if samples is not None and samples < 1:
-        raise click.BadParameter("must be at least 1", param_hint="--samples")
     try:
         representation = Representation.parse(rep)
     except ValueError as exc:
         raise click.BadParameter(str(exc), param_hint="--rotations") from None
-    explicit = None
-    if times is not None:
-        explicit = np.array(parse_csv_floats(times, "--times"))
-        if not np.all(np.isfinite(explicit)):
-            raise click.BadParameter("times must be finite", param_hint="--times")
+    explicit = parse_csv_floats(times, "--times") if times is not None else None
+    TimeGrid.check_flags(fps=fps, step=step, samples=samples, times=explicit, start=start, end=end)
     check_output_target(output, [clip])
     loaded = read_clip(clip)
     names = _channel_list(list(loaded.channels), channels)
-    t0 = loaded.start if start is None else start
-    t1 = loaded.end if end is None else end
-    if not (math.isfinite(t0) and math.isfinite(t1)):
-        raise click.UsageError("--start and --end must be finite")
-    if t1 < t0:
-        raise click.UsageError(f"--end ({t1:g}) is before --start ({t0:g})")
-    if explicit is not None:
-        grid = TimeGrid(t0, t1, explicit=explicit)
-    elif samples is not None:
-        grid = TimeGrid(t0, t1, samples=samples)
-    else:
-        grid = TimeGrid(t0, t1, step=step if step is not None else 1.0 / (fps or loaded.fps))
-        if len(grid) > max_samples:
-            raise Failure(f"{len(grid):,} samples from {t0:g} s to {t1:g} s; that is more than --max-samples "
-                          f"{max_samples:,} (raise it, or give --samples N)")  # fmt: skip
+    grid = TimeGrid.for_clip(loaded.start, loaded.end, loaded.fps, fps=fps, step=step, samples=samples,
+                             times=explicit, start=start, end=end, max_samples=max_samples)  # fmt: skip
     extra = None
     if joints:
         if loaded.skeleton is None:
@@ -398,8 +369,7 @@ def render(clip: str, output: str, fps: float | None, size: str | None, start: f
     is_dir = output.endswith(("/", os.sep)) or os.path.isdir(output)
     if not (is_gif or is_dir):
         raise click.BadParameter("name a .gif file or a folder ending in /", param_hint="-o")
-    if fps is not None and not (fps > 0 and math.isfinite(fps)):
-        raise click.BadParameter("must be a positive number", param_hint="--fps")
+    TimeGrid.check_flags(fps=fps, start=start, end=end)  # the same checks as interpolate's, before any work
     pixels = _parse_size(size)
     cam = None
     if camera is not None:
@@ -416,13 +386,10 @@ def render(clip: str, output: str, fps: float | None, size: str | None, start: f
     if loaded.skeleton is None and not any(c.kind == "rotation" for c in loaded.channels.values()):
         raise Failure(f"{loaded.source}: nothing to render: the clip has no skeleton and no rotation channels")
     rate = fps or loaded.render.get("fps") or loaded.fps
-    t0 = loaded.start if start is None else start
-    t1 = loaded.end if end is None else end
-    if t1 < t0:
-        raise click.UsageError(f"--end ({t1:g}) is before --start ({t0:g})")
-    grid = TimeGrid(t0, t1, step=1.0 / rate)
-    if len(grid) > max_frames:
-        raise Failure(f"{len(grid):,} frames is more than --max-frames {max_frames:,}")
+    if is_gif:
+        rate = _gif_rate(rate, fps is not None)
+    grid = TimeGrid.for_clip(loaded.start, loaded.end, rate, start=start, end=end, max_samples=max_frames,
+                             noun="frames")  # fmt: skip
     settings = Settings.from_clip(loaded, size=pixels, camera=cam)
     scene = build_scene(loaded, grid.all(), settings)
     progress = _progress_bar() if sys.stderr.isatty() else None
@@ -433,6 +400,21 @@ def render(clip: str, output: str, fps: float | None, size: str | None, start: f
     if progress:
         sys.stderr.write("\n")
     click.echo(f"animcli: wrote {output} ({len(grid)} frames, {settings.size[0]}x{settings.size[1]})", err=True)
+
+
+def _gif_rate(rate: float, from_flag: bool) -> float:
+    """The frame rate a GIF can play: at most 50 fps (with a warning), at least one frame per 655.35 s."""
+    from ..output.render import GIF_MAX_DELAY_CS, GIF_MAX_FPS
+
+    if rate > GIF_MAX_FPS:
+        warn(f"a GIF plays at most {GIF_MAX_FPS:g} fps (browsers slow shorter delays to 100 ms); "
+             f"frames at {rate:g} fps dropped to {GIF_MAX_FPS:g} fps (PNG frames keep every one)")  # fmt: skip
+        return GIF_MAX_FPS
+    if 100.0 / rate > GIF_MAX_DELAY_CS:
+        message = (f"a GIF frame lasts at most {GIF_MAX_DELAY_CS / 100:g} s, and {rate:g} fps asks "
+                   f"{1 / rate:g} s per frame; give a higher --fps or write PNG frames")  # fmt: skip
+        raise UsageError(message) if from_flag else Failure(message)
+    return rate
 
 
 def _progress_bar():  # type: ignore[no-untyped-def]

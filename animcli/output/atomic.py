@@ -7,9 +7,9 @@ import os
 from collections.abc import Iterator
 from typing import IO
 
+from ..errors import OutputError
 
-class OutputError(Exception):
-    """The output could not be written (a missing folder, no permission, a full disk)."""
+__all__ = ["OutputError", "atomic_file", "same_file"]
 
 
 @contextlib.contextmanager

@@ -123,8 +123,20 @@ class PaletteMap:
 # --- writers --------------------------------------------------------------------------------
 
 
+GIF_MAX_FPS = 50.0  # browsers play shorter delays than 20 ms as 100 ms
+GIF_MAX_DELAY_CS = 65535  # a GIF delay is a 16-bit count of 10 ms units
+
+
+def gif_delays(frames: int, fps: float) -> list[int]:
+    """Frame delays in ms, whole 10 ms units, distributed so the running total stays exact:
+    frame ``k`` ends at ``round(100 (k+1) / fps)`` centiseconds (30 fps: 30, 40, 30, 30, 40, 30, ...)."""
+    ends = np.floor(np.arange(1, frames + 1) * (100.0 / fps) + 0.5).astype(np.int64)
+    delays = np.diff(np.concatenate(([0], ends)))
+    return (np.maximum(delays, 1) * 10).tolist()
+
+
 def write_gif(scene: Scene, path: str, fps: float, progress: Progress | None = None) -> None:
-    """An animated GIF that loops forever, frame duration ``1000 / fps`` ms (GIF keeps 10 ms steps)."""
+    """An animated GIF that loops forever, ``fps`` frames a second (at most 50; see :func:`gif_delays`)."""
     from PIL import Image
 
     palette = palette_for(scene)
@@ -138,7 +150,7 @@ def write_gif(scene: Scene, path: str, fps: float, progress: Progress | None = N
         images.append(p)
         if progress:
             progress(k + 1, scene.frames)
-    duration = max(10, round(1000.0 / fps / 10) * 10)
+    duration = gif_delays(len(images), fps)
     with atomic_file(path, "wb") as fh:
         images[0].save(fh, format="GIF", save_all=True, append_images=images[1:], duration=duration, loop=0,
                        optimize=False, disposal=1)  # fmt: skip
