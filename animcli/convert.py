@@ -7,6 +7,7 @@ from numpy.typing import NDArray
 
 from . import rotations as rot
 from .output.table import Representation
+from .rotation_input import axis_angle_input, matrix_input, quat_input
 
 Array = NDArray[np.float64]
 WIDTH = {"quat": 4, "matrix": 9, "rotvec": 3, "axis-angle": 4, "euler": 3, "rpy": 3}
@@ -21,23 +22,23 @@ def to_quat(form: Representation, rows: Array, scale: float) -> tuple[Array, lis
     """Quaternions ``(M, 4)`` from rows ``(M, width)``; notes about renormalising or projecting."""
     notes: list[str] = []
     if form.kind == "quat":
-        n = np.linalg.norm(rows, axis=1)
-        if np.any(n == 0):
-            raise ValueError("a zero quaternion has no orientation")
-        if np.any(np.abs(n - 1) > 1e-6):
-            notes.append("quaternion renormalised")
-        return rows / n[:, None], notes
+        checked = [quat_input(row) for row in rows.tolist()]
+        notes += sorted({"quaternion renormalised" for _, note in checked if note})
+        return np.array([q for q, _ in checked]).reshape(-1, 4), notes
     if form.kind == "matrix":
-        m = rows.reshape(-1, 3, 3)
-        if np.any(np.linalg.det(m) <= 0):
-            raise ValueError("matrix has det <= 0: a reflection or singular matrix is not a rotation")
-        if np.any(rot.orthonormality_error(m) > 1e-6):
-            notes.append("matrix not orthonormal: projected onto the nearest rotation")
-            m = rot.nearest_rotation(m)
-        return rot.quat_from_matrix(m), notes
+        mats = []
+        for row in rows:
+            m, note = matrix_input(row.reshape(3, 3))
+            mats.append(m)
+            if note and "matrix not orthonormal: projected onto the nearest rotation" not in notes:
+                notes.append("matrix not orthonormal: projected onto the nearest rotation")
+        return rot.quat_from_matrix(np.array(mats).reshape(-1, 3, 3)), notes
+    if form.kind == "axis-angle":
+        for row in rows.tolist():
+            axis_angle_input(row[:3], row[3])
     if form.kind == "rotvec":
         return rot.quat_from_rotvec(rows * scale), notes
-    if form.kind == "axis-angle":
+    if form.kind == "axis-angle":  # checked above
         return rot.quat_from_axis_angle(rows[:, :3], rows[:, 3] * scale), notes
     if form.kind == "euler":
         return rot.quat_from_euler(rows * scale, form.order), notes
@@ -46,7 +47,9 @@ def to_quat(form: Representation, rows: Array, scale: float) -> tuple[Array, lis
 
 def convert_rows(src: Representation, dst: Representation, rows: list[list[float]],
                  degrees: bool = True) -> tuple[Array, list[str]]:  # fmt: skip
-    """Convert rows of numbers from ``src`` to ``dst``; raises ``ValueError`` on a bad row."""
+    """Convert rows of numbers from ``src`` to ``dst`` (angles in degrees unless not ``degrees``);
+    returns the rows and notes for warnings. Raises ``ClipError`` (file ``convert``) for a row of
+    the wrong width, a non-finite number or a value that is no orientation."""
     from .errors import ClipError
 
     width = WIDTH[src.kind]

@@ -35,13 +35,26 @@ def _f(a: ArrayLike) -> Array:
     return np.asarray(a, dtype=np.float64)
 
 
+def vector_norm(v: ArrayLike) -> Array:
+    """Euclidean norms ``(...)`` of ``v (..., N)`` without overflow or underflow: each vector is
+    scaled by its largest component first (``|(1e200, 0)| = 1e200``, ``|(1e-200, 0)| = 1e-200``)."""
+    v = _f(v)
+    big = np.max(np.abs(v), axis=-1)
+    safe = np.where((big > 0) & np.isfinite(big), big, 1.0)
+    return np.where(np.isfinite(big), np.linalg.norm(v / safe[..., None], axis=-1) * safe, np.inf)
+
+
 def quat_normalize(q: ArrayLike) -> Array:
-    """Unit quaternions ``(..., 4)``; raises ``ValueError`` for a zero quaternion."""
+    """Unit quaternions ``(..., 4)`` (scaled first, so huge and tiny components are fine);
+    raises ``ValueError`` for a zero or non-finite quaternion."""
     q = _f(q)
-    n = np.linalg.norm(q, axis=-1, keepdims=True)
-    if np.any(n == 0) or not np.all(np.isfinite(n)):
-        raise ValueError("a zero or non-finite quaternion has no orientation")
-    return q / n
+    if not np.all(np.isfinite(q)):
+        raise ValueError("a non-finite quaternion has no orientation")
+    big = np.max(np.abs(q), axis=-1, keepdims=True)
+    if np.any(big == 0):
+        raise ValueError("a zero quaternion has no orientation")
+    q = q / big
+    return q / np.linalg.norm(q, axis=-1, keepdims=True)
 
 
 def quat_multiply(a: ArrayLike, b: ArrayLike) -> Array:
@@ -192,7 +205,8 @@ def _sinc_half(theta: Array) -> Array:
     """``sin(θ/2)/θ``, accurate near 0."""
     small = np.abs(theta) < 1e-4
     safe = np.where(small, 1.0, theta)
-    return np.where(small, 0.5 - theta * theta / 48.0, np.sin(0.5 * safe) / safe)
+    tiny = np.where(small, theta, 0.0)
+    return np.where(small, 0.5 - tiny * tiny / 48.0, np.sin(0.5 * safe) / safe)
 
 
 def quat_from_rotvec(v: ArrayLike, degrees: bool = False) -> Array:
@@ -200,7 +214,7 @@ def quat_from_rotvec(v: ArrayLike, degrees: bool = False) -> Array:
     v = _f(v)
     if degrees:
         v = np.deg2rad(v)
-    theta = np.linalg.norm(v, axis=-1)
+    theta = vector_norm(v)
     s = _sinc_half(theta)
     return np.concatenate((np.cos(0.5 * theta)[..., None], v * s[..., None]), axis=-1)
 
@@ -227,7 +241,7 @@ def quat_from_axis_angle(axis: ArrayLike, angle: ArrayLike, degrees: bool = Fals
     axis, angle = _f(axis), _f(angle)
     if degrees:
         angle = np.deg2rad(angle)
-    n = np.linalg.norm(axis, axis=-1)
+    n = vector_norm(axis)
     if np.any((n == 0) & (angle != 0)):
         raise ValueError("a zero axis has no direction to turn about")
     unit = axis / np.where(n == 0, 1.0, n)[..., None]

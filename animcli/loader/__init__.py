@@ -7,7 +7,6 @@
 from __future__ import annotations
 
 import os
-import re
 from typing import Any
 
 from ..clip import Clip
@@ -16,7 +15,6 @@ from . import nodes as N
 from .channels import ParsedChannel, RotationInfo, parse_channel
 
 TOP_FIELDS = ("animcli", "name", "fps", "units", "start", "end", "channels", "skeleton", "render")
-NAME_RE = re.compile(r"[A-Za-z_][A-Za-z0-9_-]*\Z")
 MAX_BYTES = 64 * 1024 * 1024
 
 
@@ -90,10 +88,10 @@ def _loads(raw: str | bytes, source: str) -> Clip:
     warnings: list[ClipWarning] = []
     parsed: dict[str, ParsedChannel] = {}
     for cname, cnode in chan_nodes.items():
-        if not NAME_RE.match(cname):
-            key = next(k for k, _ in top["channels"].value if k.value == cname)
-            raise ctx.error(key, f"channels.{cname}", "channel names are letters, digits, _ and -, "
-                            "starting with a letter or _")  # fmt: skip
+        N.check_name(top["channels"], cname, ctx, f"channels.{cname}", "channel")
+        if cname == "t":
+            raise ctx.error(N.key_node(top["channels"], cname), "channels.t", "'t' is the name of the time column "
+                            "in every table; give the channel another name")  # fmt: skip
         parsed[cname] = parse_channel(cname, cnode, ctx, scale, warnings)
     first = min(float(p.channel.key_times[0]) for p in parsed.values())
     last = max(float(p.channel.key_times[-1]) for p in parsed.values())

@@ -17,6 +17,7 @@ from ..curves.rotation_modes import ROTATION_MODES
 from ..curves.scalar import SCALAR_MODES, ScalarChannel
 from ..curves.timeline import ROTATION_EXTRAPOLATION, SCALAR_EXTRAPOLATION
 from ..errors import ClipWarning
+from ..rotation_input import axis_angle_input, matrix_input, quat_input
 from . import nodes as N
 
 CHANNEL_FIELDS = ("type", "interp", "extrapolate", "keys", "order", "shortest", "ease", "bezier",
@@ -25,8 +26,6 @@ SCALAR_KEY_FIELDS = ("t", "v", "interp", "in", "out", "slope", "tension", "conti
 ROTATION_FORMS = ("quat", "euler", "axis", "rotvec", "matrix", "rpy")
 ROTATION_KEY_FIELDS = ("t", "v", *ROTATION_FORMS, "angle", "order", "interp", "ease", "bezier")
 EASES = (*EASING_NAMES, "cubic-bezier")
-MATRIX_TOLERANCE = 1e-6
-MATRIX_FAR = 0.1
 
 
 @dataclass
@@ -362,13 +361,12 @@ def _orientation(
     if "order" in extra and form != "euler":
         raise ctx.error(extra["order"], f"{kw}.order", "'order' goes with 'euler'")
     if form == "quat":
-        q = N.numbers(node, ctx, fw, 4)
-        norm = math.sqrt(sum(c * c for c in q))
-        if norm == 0:
-            raise ctx.error(node, fw, "a zero quaternion has no orientation")
-        if abs(norm - 1) > 1e-6:
-            warnings.append(ClipWarning(f"quaternion of length {norm:.6g} renormalised", ctx.file, *_mark(node), fw))
-        q = [c / norm for c in q]
+        try:
+            q, note = quat_input(N.numbers(node, ctx, fw, 4))
+        except ValueError as exc:
+            raise ctx.error(node, fw, str(exc)) from None
+        if note:
+            warnings.append(ClipWarning(note, ctx.file, *_mark(node), fw))
         info.written_quats.append((index, np.array(q)))
         return ("quat", ""), q, nan
     if form == "euler":
@@ -387,23 +385,21 @@ def _orientation(
         if "angle" not in extra:
             raise ctx.error(node, fw, "'axis' needs an 'angle'")
         angle = N.number(extra["angle"], ctx, f"{kw}.angle") * scale
-        if not any(axis) and angle != 0:
-            raise ctx.error(node, fw, "a zero axis with a non-zero angle has no direction to turn about")
+        try:
+            axis_angle_input(axis, angle)
+        except ValueError as exc:
+            raise ctx.error(node, fw, str(exc)) from None
         return ("axis", ""), [*axis, angle], nan
     rows = N.sequence(node, ctx, fw)
     if len(rows) != 3:
         raise ctx.error(node, fw, f"a matrix is 3 rows of 3 numbers, found {len(rows)} rows")
     mat = np.array([N.numbers(r, ctx, f"{fw}[{j}]", 3) for j, r in enumerate(rows)])
-    det = float(np.linalg.det(mat))
-    if det <= 0:
-        raise ctx.error(node, fw, f"det = {det:.6g} <= 0: a reflection or singular matrix is not a rotation")
-    err = float(rot.orthonormality_error(mat))
-    if err > MATRIX_FAR:
-        raise ctx.error(node, fw, f"not a rotation matrix (|RᵀR - I| = {err:.3g}, far from any rotation)")
-    if err > MATRIX_TOLERANCE:
-        warnings.append(ClipWarning(f"matrix not orthonormal (|RᵀR - I| = {err:.3g}); projected onto the nearest "
-                                    "rotation", ctx.file, *_mark(node), fw))  # fmt: skip
-        mat = rot.nearest_rotation(mat)
+    try:
+        mat, note = matrix_input(mat)
+    except ValueError as exc:
+        raise ctx.error(node, fw, str(exc)) from None
+    if note:
+        warnings.append(ClipWarning(note, ctx.file, *_mark(node), fw))
     return ("matrix", ""), mat.reshape(-1).tolist(), nan
 
 

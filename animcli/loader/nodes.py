@@ -10,6 +10,7 @@ from __future__ import annotations
 import contextlib
 import gc
 import math
+import re
 from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import Any
@@ -230,6 +231,22 @@ def mapping(node: yaml.Node, ctx: Ctx, where: str, allowed: tuple[str, ...] | No
         out[name] = v
         keys[name] = k
     return out
+
+
+NAME_RE = re.compile(r"[A-Za-z_][A-Za-z0-9_-]*\Z")
+
+
+def key_node(node: yaml.Node, name: str) -> yaml.Node:
+    """The key node of ``name`` in a mapping node (for its location)."""
+    return next(k for k, _ in node.value if k.value == name)
+
+
+def check_name(node: yaml.Node, name: str, ctx: Ctx, where: str, what: str) -> None:
+    """Channel and joint names are column names: letters, digits, ``_`` and ``-``, starting with a
+    letter or ``_``, so no name can break a CSV header or shift its columns."""
+    if not NAME_RE.match(name):
+        raise ctx.error(key_node(node, name), where, f"{what} names are letters, digits, _ and -, starting with "
+                                                     f"a letter or _ (found {name!r})")  # fmt: skip
 
 
 def sequence(node: yaml.Node, ctx: Ctx, where: str) -> list[yaml.Node]:

@@ -9,6 +9,7 @@ import yaml
 
 from .. import rotations as rot
 from ..clip import Channel
+from ..rotation_input import axis_angle_input
 from ..skeleton import Joint, Rotate, Shape, Skeleton, Value
 from . import nodes as N
 
@@ -95,6 +96,7 @@ class _Reader:
         index = len(self.joints) - 1
         if "children" in m:
             for child, cnode in N.mapping(m["children"], self.ctx, f"{where}.children").items():
+                N.check_name(m["children"], child, self.ctx, f"{where}.children.{child}", "joint")
                 self.read(cnode, f"{where}.children.{child}", child, index)
 
     def rotate(self, node: yaml.Node, where: str) -> Rotate:
@@ -114,7 +116,13 @@ class _Reader:
                     raise self.ctx.error(node, where, "'axis' needs an 'angle'")
                 vals = self.values(m["axis"], f"{where}.axis", (3,))
                 assert isinstance(vals, list)
-                return Rotate("axis", values=vals, angle=self.value(m["angle"], f"{where}.angle"))
+                angle = self.value(m["angle"], f"{where}.angle")
+                if all(not isinstance(v, str) for v in [*vals, angle]):
+                    try:  # the rule of axis-angle keys
+                        axis_angle_input([float(v) for v in vals], float(angle))
+                    except ValueError as exc:
+                        raise self.ctx.error(m["axis"], f"{where}.axis", str(exc)) from None
+                return Rotate("axis", values=vals, angle=angle)
             raise self.ctx.error(node, where, "a rotate mapping has 'euler' (and 'order') or 'axis' and 'angle'")
         if N.is_number(node):
             return Rotate("angle", angle=N.number(node, self.ctx, where))
@@ -175,40 +183,48 @@ def parse_skeleton(node: yaml.Node, ctx: N.Ctx, channels: dict[str, Channel]) ->
         raise ctx.error(node, "skeleton", "a skeleton needs at least one joint")
     reader = _Reader(ctx, channels)
     for name, jnode in roots.items():
+        N.check_name(node, name, ctx, f"skeleton.{name}", "joint")
         reader.read(jnode, f"skeleton.{name}", name, -1)
     names = [j.name for j in reader.joints]
     for i, name in enumerate(names):
         if names.index(name) != i:
             raise ctx.error(node, "skeleton", f"two joints are called {name!r}; joint names must be unique")
-    dim = 3 if any(_is_3d(j, channels) for j in reader.joints) else 2
-    if dim == 3:
-        _check_3d(reader, ctx, channels)
-    return Skeleton(reader.joints, dim)
+    reasons = [r for j, m in zip(reader.joints, reader.nodes, strict=True) if (r := _why_3d(j, m, channels))]
+    if reasons:
+        _check_3d(reader, ctx, channels, reasons[0])
+    return Skeleton(reader.joints, 3 if reasons else 2)
 
 
-def _is_3d(j: Joint, channels: dict[str, Channel]) -> bool:
+def _why_3d(j: Joint, m: dict[str, yaml.Node], channels: dict[str, Channel]) -> str:
+    """Why joint ``j`` makes its skeleton 3D, from what is written (``""`` if it does not): a joint
+    without ``translate`` or ``rotate`` says nothing about the dimension."""
     t = j.translate
-    if (isinstance(t, str) and channels[t].dim == 3) or (not isinstance(t, str) and len(t) == 3):
-        return True
-    if j.rotate.kind in ("channel", "euler", "axis"):
-        return True
-    return any(np.any(s.points[:, 2] != 0) or s.size[2] != 0 or s.at[2] != 0 for s in j.shapes)
+    if "translate" in m and ((isinstance(t, str) and channels[t].dim == 3) or (not isinstance(t, str) and len(t) == 3)):
+        return f"joint {j.name!r} has a 3-component translate"
+    if j.rotate.kind == "channel":
+        return f"joint {j.name!r} turns by the rotation channel {j.rotate.channel!r}"
+    if j.rotate.kind in ("euler", "axis"):
+        return f"joint {j.name!r} turns by {j.rotate.kind} angles"
+    if any(np.any(s.points[:, 2] != 0) or s.size[2] != 0 or s.at[2] != 0 for s in j.shapes):
+        return f"joint {j.name!r} draws a shape with a z coordinate"
+    return ""
 
 
-def _check_3d(reader: _Reader, ctx: N.Ctx, channels: dict[str, Channel]) -> None:
+def _check_3d(reader: _Reader, ctx: N.Ctx, channels: dict[str, Channel], reason: str) -> None:
     for joint, m, where in zip(reader.joints, reader.nodes, reader.wheres, strict=True):
         if joint.rotate.kind == "angle" and "rotate" in m:
             raise ctx.error(
                 m["rotate"],
                 f"{where}.rotate",
-                "a scalar angle rotates joints of a 2D skeleton; this "
-                "skeleton is 3D: use a rotation channel, {euler: [a, b, c]} or {axis: [x, y, z], angle: a}",
+                f"a scalar angle rotates joints of a 2D skeleton; this skeleton is 3D ({reason}): use a rotation "
+                "channel, {euler: [a, b, c]} or {axis: [x, y, z], angle: a}",
             )
         t = joint.translate
         if "translate" in m and (
             (isinstance(t, str) and channels[t].dim != 3) or (not isinstance(t, str) and len(t) != 3)
         ):
-            raise ctx.error(m["translate"], f"{where}.translate", "this skeleton is 3D: translate needs 3 components")
+            raise ctx.error(m["translate"], f"{where}.translate",
+                            f"this skeleton is 3D ({reason}): translate needs 3 components")  # fmt: skip
 
 
 def parse_render(node: yaml.Node, ctx: N.Ctx, joints: list[str] | None) -> dict[str, Any]:

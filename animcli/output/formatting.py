@@ -25,11 +25,29 @@ def number_formatter(precision: int | None) -> Callable[[float], str]:
     return lambda x: format(x, spec)
 
 
-def format_block(block: NDArray[np.float64], sep: str, precision: int | None) -> str:
-    """Rows of ``block (m, C)`` as text lines, each ending in a newline; ``-0.0`` is written ``0.0``."""
+def format_block(block: NDArray[np.float64], sep: str, precision: int | None, time_column: bool = True) -> str:
+    """Rows of ``block (m, C)`` as text lines, each ending in a newline; ``-0.0`` is written ``0.0``.
+
+    With ``time_column`` the first column is the sample time, which keeps enough digits to tell
+    the samples apart: ``precision`` digits where they already do, else the shortest round trip."""
     fmt = number_formatter(precision)
     rows = (block + 0.0).tolist()
-    return "\n".join([sep.join(map(fmt, r)) for r in rows]) + "\n" if rows else ""
+    if not rows:
+        return ""
+    if precision is None or not time_column or times_distinct(block[:, 0], precision):
+        return "\n".join([sep.join(map(fmt, r)) for r in rows]) + "\n"
+    rt = float.__repr__
+    return "\n".join([rt(r[0]) + sep + sep.join(map(fmt, r[1:])) if len(r) > 1 else rt(r[0]) for r in rows]) + "\n"
+
+
+def times_distinct(t: NDArray[np.float64], precision: int) -> bool:
+    """Whether ``precision`` significant digits keep distinct neighbouring times distinct."""
+    if len(t) < 2:
+        return True
+    spec = f".{precision}g"
+    printed = np.array([float(format(x, spec)) for x in (t + 0.0).tolist()])
+    differ = t[1:] != t[:-1]
+    return bool(np.all(printed[1:][differ] != printed[:-1][differ]))
 
 
 def _format_task(args: tuple[Any, str, int | None]) -> str:
@@ -53,10 +71,6 @@ def formatted_blocks(blocks: Iterable[NDArray[np.float64]], sep: str, precision:
             yield format_block(first, sep, precision)
             if job is not None:
                 yield job.get()
-
-
-def _result(item: Any) -> str:
-    return item if isinstance(item, str) else item.get()
 
 
 def _fork_context() -> Any:

@@ -18,7 +18,7 @@ from .. import rotations as rot
 from ..clip import Clip
 from ..curves.rotation import RotationChannel
 from .angle_columns import axis_angle_columns, continuous_rotvecs, continuous_triples
-from .formatting import formatted_blocks, number_formatter
+from .formatting import formatted_blocks, number_formatter, times_distinct
 
 Array = NDArray[np.float64]
 CHUNK = 65536
@@ -199,7 +199,9 @@ def write_json(fh: IO[str], header: list[str], blocks: Iterable[Array], precisio
     data = [b for b in blocks if len(b)]
     table = np.concatenate(data) if data else np.zeros((0, len(header)))
     parts = []
-    for name, col in zip(header, (table.T + 0.0).tolist(), strict=True):
-        items = ",".join(fmt(x) if np.isfinite(x) else "null" for x in col)
+    keep_t = precision is None or times_distinct(table[:, 0], precision) if len(header) else True
+    for j, (name, col) in enumerate(zip(header, (table.T + 0.0).tolist(), strict=True)):
+        f = fmt if j or keep_t else float.__repr__  # the time column tells the samples apart
+        items = ",".join(f(x) if np.isfinite(x) else "null" for x in col)
         parts.append(f"{json.dumps(name)}:[{items}]")
     fh.write("{" + ",".join(parts) + "}\n")
