@@ -103,3 +103,14 @@ def test_gif_above_50_fps_drops_frames_with_one_warning(tmp_path):
     assert r.stderr.count("warning") == 1 and "50 fps" in r.stderr
     d = gif_durations(out)
     assert len(d) == 101 and set(d) == {20}
+
+
+@pytest.mark.parametrize("fmt", ["csv", "json"])
+def test_precision_never_merges_distinct_times(fmt):
+    r = animcli("interpolate", ARM, "--times", "100,100.01,100.02", "--precision", "3", "--channels", "x",
+                "--format", fmt)  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    assert "100.01" in r.stdout and "100.02" in r.stdout
+    # where the precision already tells the times apart, it applies to t too
+    r = animcli("interpolate", ARM, "--times", "0.123456,1.5", "--precision", "3", "--channels", "x")
+    assert r.stdout.splitlines()[1].startswith("0.123,")

@@ -258,3 +258,26 @@ def test_progress_bar_only_on_a_terminal(tmp_path):
     assert b"rendering [" in seen and b"51/51" in seen
     piped = animcli_process("render", str(EXAMPLES / "arm.yaml"), "-o", str(tmp_path / "b.gif"), "--fps", "5")
     assert "rendering [" not in piped.stderr
+
+
+@pytest.mark.parametrize("background", ["#ffffff", "#101020"])
+def test_box_labels_show_in_every_frame_on_any_background(background):
+    from animcli.output.render import frames
+    from animcli.output.scene import label_color
+
+    clip = animcli.load(EXAMPLES / "tumble.yaml")
+    clip.render["background"] = background
+    t = np.linspace(clip.start, clip.end, 40)
+    scene = build_scene(clip, t, Settings.from_clip(clip, size=(300, 200)))
+    labels = [it for it in scene.items if it.kind == "text"]
+    assert [it.text for it in labels] == ["slerp", "squad"]
+    ink = np.array([int(label_color(background)[i : i + 2], 16) for i in (1, 3, 5)])
+    bg = np.array([int(background[i : i + 2], 16) for i in (1, 3, 5)])
+    assert np.abs(ink - bg).sum() > 400  # the label contrasts with the background
+    for f, image in enumerate(frames(scene)):
+        rgb = np.asarray(image).astype(int)
+        for it in labels:
+            x, y = np.round(it.points[f, 0]).astype(int)
+            patch = rgb[y + 8 : y + 22, x - 15 : x + 15].reshape(-1, 3)
+            # the label's own ink is there, not covered by a box
+            assert (np.abs(patch - ink).sum(axis=1) < 60).sum() >= 10, (f, it.text)

@@ -45,11 +45,11 @@ def frames(scene: Scene) -> Iterator[object]:
             draw.line([tuple(p) for p in scene.trail[: f + 1] * ss], fill=hex_rgb(TRAIL_COLOR), width=max(1, lw // 2))
         sequence = order[f] if order is not None else range(len(scene.items))
         for k in sequence:
-            _draw_item(draw, scene.items[k], f, ss, lw, colors, outlines, font)
+            _draw_item(draw, scene.items[k], f, ss, lw, colors, outlines, font, background)
         yield image.reduce(ss)  # the mean of each ss × ss block
 
 
-def _draw_item(draw, item: Item, f: int, ss: int, lw: int, colors, outlines, font) -> None:  # type: ignore[no-untyped-def]
+def _draw_item(draw, item: Item, f: int, ss: int, lw: int, colors, outlines, font, background) -> None:  # type: ignore[no-untyped-def]
     if item.visible is not None and not item.visible[f]:
         return
     pts = item.points[f] * ss
@@ -71,7 +71,9 @@ def _draw_item(draw, item: Item, f: int, ss: int, lw: int, colors, outlines, fon
         draw.ellipse((x - r, y - r, x + r, y + r), fill=color)
     else:
         x, y = pts[0]
-        draw.text((x, y + 40 * ss), item.text, fill=color, font=font, anchor="mt")
+        # a halo in the background colour keeps the text readable over any line it crosses
+        draw.text((x, y + 8 * ss), item.text, fill=color, font=font, anchor="mt", stroke_width=ss,
+                  stroke_fill=background)  # fmt: skip
 
 
 # --- palette --------------------------------------------------------------------------------

@@ -139,7 +139,13 @@ def build_scene(clip: Clip, times: Array, settings: Settings) -> Scene:
         s, d = project(origins[k][:, None, :])
         screen_items.append(("dot", s, _darker(joint.color), d[:, 0] + 1e-6, np.full(frames, 1.0), None, None, ""))
         if joint.label:
-            screen_items.append(("text", s, "#222222", np.full(frames, np.inf), None, None, None, joint.label))
+            # below everything the joint draws over the whole motion, so the shape never covers it;
+            # drawn last (infinite depth) in a colour that stands out from the background
+            below = _extent_below(s, [project(g[1])[0] for g in geometry if g[0] == k])
+            anchor = s.copy()
+            anchor[..., 1] -= below
+            screen_items.append(("text", anchor, label_color(settings.background), np.full(frames, np.inf), None,
+                                 None, None, joint.label))  # fmt: skip
     # fit the view once over all frames: equal aspect, a margin, never moving
     pix = [it[1] for it in screen_items if it[0] != "text"]
     extent = np.concatenate([p.reshape(-1, 2) for p in pix])
@@ -188,6 +194,19 @@ def build_scene(clip: Clip, times: Array, settings: Settings) -> Scene:
 
     scene.project = project_world
     return scene
+
+
+def _extent_below(origin: Array, shapes: list[Array]) -> float:
+    """How far (screen units) a joint's shapes ``(F, P, 2)`` reach below its origin ``(F, 1, 2)``
+    over all frames."""
+    reach = [float(np.max(origin[:, :, 1] - pts[..., 1])) for pts in shapes if pts.size]
+    return max([0.0, *reach])
+
+
+def label_color(background: str) -> str:
+    """Near-black on a light background, near-white on a dark one."""
+    r, g, b = hex_rgb(background)
+    return "#222222" if 0.2126 * r + 0.7152 * g + 0.0722 * b > 128 else "#f2f2f2"
 
 
 def _flat(p: Array) -> tuple[Array, Array]:
