@@ -143,3 +143,51 @@ def test_plot_errors(tmp_path, setup, args, code, words):
     assert existing.read_bytes() == b"precious"
     if setup == "text":
         assert ":3:" in err[0] or "--velocity" in args
+
+
+def svg_texts(path):
+    import xml.etree.ElementTree as ET
+
+    return [el.text.strip() for el in ET.parse(path).iter() if el.tag.endswith("text") and el.text and el.text.strip()]
+
+
+def test_compare_follows_the_given_order_and_names_no_single_mode_for_the_keys(clip, tmp_path):
+    from animcli.output.plot import PALETTE
+
+    order = ["squad", "slerp", "nlerp"]
+    data = from_clip(clip, ["head"], Representation("quat"), compare=order)
+    result = draw(data, str(tmp_path / "p.svg"), (800, 600))
+    for k, mode in enumerate(order):
+        assert result.curves[f"head.w [{mode}]"].color == PALETTE[k]
+    texts = svg_texts(tmp_path / "p.svg")
+    legend = [t for t in texts if t in order]
+    assert legend == order
+    assert "keys" in texts and not any(t.startswith("key (") for t in texts)
+
+
+def test_compare_skips_modes_of_the_other_kind_with_one_warning(clip, tmp_path):
+    data = from_clip(clip, ["x", "head"], Representation("quat"), compare=["slerp", "pchip"])
+    assert len(data.warnings) == 1 and "pchip" in data.warnings[0] and "slerp" in data.warnings[0]
+    x_panel, head_panel = data.panels
+    assert [c.label for c in x_panel.curves] == ["x [pchip]"]
+    assert {c.label.split(" ")[1] for c in head_panel.curves} == {"[slerp]"}
+    # a channel none of the modes applies to shows its own curve
+    data = from_clip(clip, ["x"], Representation("quat"), compare=["slerp"])
+    assert [c.label for c in data.panels[0].curves] == ["x"] and len(data.warnings) == 1
+    out = str(tmp_path / "x.png")
+    r = animcli_process("plot", str(EXAMPLE), "-o", out, "--channels", "x", "--compare", "slerp")
+    assert r.stderr.count(b"warning") == 1
+
+
+def test_sphere_view_fits_the_path_and_labels_its_axes(clip, tmp_path):
+    from animcli.output.plot import sphere_view
+
+    data = from_clip(clip, ["head"], Representation("quat"), sphere=True)
+    paths = data.spheres["head"]
+    lo, hi = sphere_view(paths)
+    pts = np.concatenate([p.points for p in paths])
+    assert np.all(pts >= lo) and np.all(pts <= hi)
+    assert np.max(hi - lo) < 0.8 * np.ptp(pts, axis=0).max() + 0.5  # a fit, not the whole sphere (2 wide)
+    draw(data, str(tmp_path / "s.svg"), (800, 900))
+    texts = svg_texts(tmp_path / "s.svg")
+    assert {"x", "y", "z"} <= set(texts)

@@ -318,6 +318,8 @@ def plot(source: str, output: str, channels: str | None, rep: str, compare: str 
         clip = loader.loads(raw, source=name)
         names = _channel_list(list(clip.channels), channels)
         data = from_clip(clip, names, representation, velocity, sphere, modes)
+        for w in data.warnings:
+            warn(w)
     draw(data, output, pixels)
     click.echo(f"animcli: wrote {output}", err=True)
 

@@ -105,10 +105,10 @@ def _draw(fig, data: PlotData, width: int, height: int) -> PlotResult:  # type: 
 
 
 def _modes(data: PlotData) -> list[str]:
-    """The compared modes in a stable order (their colours)."""
+    """The compared modes in the order given (their colours and legend order)."""
     found = {c.group for p in data.panels for c in p.curves if c.group}
     found |= {s.group for paths in data.spheres.values() for s in paths if s.group}
-    return sorted(found)
+    return [m for m in data.compare if m in found] + sorted(found - set(data.compare))
 
 
 def _draw_panel(ax, panel, modes: list[str], result: PlotResult) -> None:  # type: ignore[no-untyped-def]
@@ -134,14 +134,18 @@ def _draw_panel(ax, panel, modes: list[str], result: PlotResult) -> None:  # typ
         line.set_gid("curve-" + re.sub(r"[^A-Za-z0-9_.-]+", "_", curve.label))  # a valid SVG id
         result.curves[curve.label] = Drawn(curve.t, curve.y, color, np.empty((0, 2)))
         result.lines[curve.label] = line
+    compared = any(c.group for c in panel.curves)
     if panel.keys is not None:
         keys = panel.keys
         shown: set[str] = set()
         for c in range(keys.y.shape[1]):
             for i, mode in enumerate(keys.modes):
-                label = f"key ({mode})" if mode not in shown else None
-                shown.add(mode)
-                ax.plot(keys.t[i], keys.y[i, c], MODE_MARKERS.get(mode, "o"), color="black", ms=5, mfc="white",
+                # under --compare several modes are drawn through the same keys: the markers
+                # are plain keys, not the channel's own mode
+                kind = "" if compared else mode
+                label = ("keys" if compared else f"key ({mode})") if kind not in shown else None
+                shown.add(kind)
+                ax.plot(keys.t[i], keys.y[i, c], MODE_MARKERS.get(kind, "o"), color="black", ms=5, mfc="white",
                         mew=1.2, label=label, zorder=5)  # fmt: skip
     handles, labels = ax.get_legend_handles_labels()
     if any(c.group for c in panel.curves):
@@ -164,13 +168,18 @@ def _comparison_legend(ax, panel, modes, handles, labels):  # type: ignore[no-un
             name = next(cv.label.split(" [")[0] for cv in panel.curves if cv.component == c)
             out_h.append(Line2D([], [], color="#555555", ls=COMPONENT_STYLES[c % len(COMPONENT_STYLES)]))
             out_l.append(name)
-    keep = [(h, lab) for h, lab in zip(handles, labels, strict=True) if lab.startswith("key (")]
+    keep = [(h, lab) for h, lab in zip(handles, labels, strict=True) if lab == "keys" or lab.startswith("key (")]
     return out_h + [h for h, _ in keep], out_l + [lab for _, lab in keep]
 
 
 def _draw_sphere(ax, name: str, paths, modes: list[str], result: PlotResult) -> None:  # type: ignore[no-untyped-def]
-    u, v = np.meshgrid(np.linspace(0, 2 * np.pi, 25), np.linspace(0, np.pi, 13))
-    ax.plot_wireframe(np.cos(u) * np.sin(v), np.sin(u) * np.sin(v), np.cos(v), color="#cccccc", lw=0.4)
+    lo, hi = sphere_view(paths)
+    u, v = np.meshgrid(np.linspace(0, 2 * np.pi, 73), np.linspace(0, np.pi, 37))
+    sx, sy, sz = np.cos(u) * np.sin(v), np.sin(u) * np.sin(v), np.cos(v)
+    # only the part of the sphere inside the view (3D axes do not clip)
+    out = (sx < lo[0]) | (sx > hi[0]) | (sy < lo[1]) | (sy > hi[1]) | (sz < lo[2]) | (sz > hi[2])
+    sx, sy, sz = (np.where(out, np.nan, a) for a in (sx, sy, sz))
+    ax.plot_wireframe(sx, sy, sz, color="#cccccc", lw=0.4, rstride=3, cstride=3)
     for k, path in enumerate(paths):
         color = PALETTE[(modes.index(path.group) if path.group else k) % len(PALETTE)]
         p = path.points
@@ -179,13 +188,27 @@ def _draw_sphere(ax, name: str, paths, modes: list[str], result: PlotResult) -> 
         result.curves[f"sphere {path.label}"] = Drawn(np.arange(len(p), dtype=float), p, color, np.empty((0, 2)))
     ax.set_title(f"{name}: path of R·x̂", fontsize=10)
     ax.set_box_aspect((1, 1, 1))
-    for setter in (ax.set_xlim, ax.set_ylim, ax.set_zlim):
-        setter(-1, 1)
-    ax.set_xticks([-1, 0, 1])
-    ax.set_yticks([-1, 0, 1])
-    ax.set_zticks([-1, 0, 1])
+    for setter, a, b in zip((ax.set_xlim, ax.set_ylim, ax.set_zlim), lo, hi, strict=True):
+        setter(a, b)
+    ax.set_xlabel("x")
+    ax.set_ylabel("y")
+    ax.set_zlabel("z")
     if len(paths) > 1:
         ax.legend(loc="upper left", fontsize=7, frameon=False)
+
+
+def sphere_view(paths) -> tuple[NDArray[np.float64], NDArray[np.float64]]:  # type: ignore[no-untyped-def]
+    """Equal-sided view bounds ``(lo, hi)`` (3,) around the drawn paths and keys, with a margin,
+    never beyond the unit sphere's box."""
+    pts = np.concatenate([np.concatenate((p.points, p.keys)) for p in paths])
+    pts = pts[np.all(np.isfinite(pts), axis=1)]
+    if not len(pts):
+        return -np.ones(3), np.ones(3)
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    half = max(float(np.max(hi - lo)) / 2 * 1.15, 0.15)
+    mid = np.clip(0.5 * (lo + hi), -1 + half, 1 - half) if half < 1 else np.zeros(3)
+    half = min(half, 1.0)
+    return mid - half, mid + half
 
 
 def _record_pixels(fig, result: PlotResult, height: int) -> None:  # type: ignore[no-untyped-def]

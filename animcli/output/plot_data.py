@@ -67,6 +67,8 @@ class PlotData:
     panels: list[Panel]
     spheres: dict[str, list[SpherePath]] = field(default_factory=dict)
     source: str = "<plot>"  # the file the data came from, for messages
+    compare: list[str] = field(default_factory=list)  # the compared modes, in the order given
+    warnings: list[str] = field(default_factory=list)
 
 
 def _sample_times(clip: Clip) -> Array:
@@ -108,13 +110,15 @@ def from_clip(
         ch = clip.channels[name]
         labels = _labels(name, clip, rep)
         variants = _variants(ch.curve, compare)
+        if compare and not variants:  # none of the modes applies to this kind: its own curve, said once
+            variants = [("", ch.curve)]
         unit = _unit_label(clip, rep) if ch.kind == "rotation" else "value"
         panel = Panel(name, unit)
         speed = Panel(f"{name}: angular speed" if ch.kind == "rotation" else f"{name}: rate of change",
                       f"{clip.units}/s" if ch.kind == "rotation" else "value/s")  # fmt: skip
         inside = (t >= ch.key_times[0]) & (t <= ch.key_times[-1])
         for mode, curve in variants:
-            suffix = f" [{mode}]" if compare else ""
+            suffix = f" [{mode}]" if mode else ""
             values = _values(curve, t, rep, clip, ch.written_angles)
             for c, label in enumerate(labels):
                 panel.curves.append(Curve(label + suffix, t, values[:, c], None if compare else inside, mode, c))
@@ -136,7 +140,26 @@ def from_clip(
         panels.append(panel)
         if velocity:
             speed_panels.append(speed)
-    return PlotData(clip.name, panels + speed_panels, spheres, clip.source)
+    warnings = _skipped_modes(clip, names, compare)
+    return PlotData(clip.name, panels + speed_panels, spheres, clip.source, list(compare or []), warnings)
+
+
+def _skipped_modes(clip: Clip, names: list[str], compare: list[str] | None) -> list[str]:
+    """One warning naming the compared modes that do not apply to some plotted channels."""
+    if not compare:
+        return []
+    parts = []
+    for name in names:
+        ch = clip.channels[name]
+        valid = ROTATION_MODES if ch.kind == "rotation" else SCALAR_MODES
+        other = [m for m in compare if m not in valid]
+        if other:
+            kind = "scalar" if ch.kind == "rotation" else "rotation"
+            left = "" if len(other) < len(compare) else " (none left: drawn with its own modes)"
+            parts.append(f"{', '.join(other)} for {ch.kind} channel {name}, being {kind} modes{left}")
+    if not parts:
+        return []
+    return ["--compare skips " + "; ".join(parts)]
 
 
 def _values(curve: ScalarChannel | RotationChannel, t: Array, rep: Representation, clip: Clip,
