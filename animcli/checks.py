@@ -8,10 +8,9 @@ import numpy as np
 
 from . import rotations as rot
 from .clip import Clip
-from .curves.scalar import CUBIC_MODES
+from .curves.scalar_modes import CUBIC_MODES, SCALAR_MODE_TABLE
 from .errors import ClipWarning
 
-OVERSHOOT_MODES = ("catmull-rom", "natural", "akima", "hermite", "tcb", "bezier")
 SAMPLES_PER_SEGMENT = 64
 MAX_CHECK_SAMPLES = 1_000_000
 NEAR_LOCK = np.deg2rad(1.0)
@@ -56,7 +55,7 @@ def _dense_times(key_times: np.ndarray) -> np.ndarray:
 
 def _overshoot(clip: Clip, name: str) -> list[ClipWarning]:
     ch = clip.channels[name]
-    if not any(m in OVERSHOOT_MODES or m.startswith(("back-", "elastic-")) for m in ch.modes[:-1]):
+    if not any(SCALAR_MODE_TABLE[m].overshoots for m in ch.modes[:-1]):
         return []
     keys = ch.curve.values  # type: ignore[union-attr]
     t = _dense_times(ch.key_times)

@@ -11,6 +11,8 @@ already made sign-continuous when ``shortest``), then evaluated for the samples'
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -328,15 +330,33 @@ class Spline(Mode):
         return rot.quat_rotate(rot.quat_multiply(seg.take(self.q[:-1]), rot.quat_from_rotvec(r)), body)
 
 
-MODES: dict[str, type[Mode]] = {
-    "step": Step,
-    "slerp": Slerp,
-    "nlerp": Nlerp,
-    "lerp": Nlerp,
-    "axis-angle": AxisAngle,
-    "expmap": Expmap,
-    "euler": Euler,
-    "squad": Squad,
-    "spline": Spline,
-}
-ROTATION_MODES = tuple(MODES)
+@dataclass(frozen=True)
+class RotationMode:
+    """One entry of the rotation mode table: the segment math and what the rest of animcli
+    needs to know about it (plot marker, one-line help)."""
+
+    name: str
+    math: type[Mode]
+    help: str
+    marker: str = "o"
+    overshoots: bool = False
+
+
+def _table(*entries: RotationMode) -> dict[str, RotationMode]:
+    return {e.name: e for e in entries}
+
+
+# The one place rotation mode names are listed: the loader, check, plot and help read it.
+ROTATION_MODE_TABLE: dict[str, RotationMode] = _table(
+    RotationMode("step", Step, "hold the left key", "s"),
+    RotationMode("slerp", Slerp, "great-arc interpolation at constant angular speed (the default)", "o"),
+    RotationMode("nlerp", Nlerp, "component-wise lerp, then normalise (not constant speed)", "v"),
+    RotationMode("lerp", Nlerp, "the same as nlerp", "v"),
+    RotationMode("axis-angle", AxisAngle, "turn about the fixed axis of R_{i+1} R_i^-1 (slerp's orientations)", "d"),
+    RotationMode("expmap", Expmap, "lerp of the keys' rotation vectors (Grassia's rule), then exp", "<"),
+    RotationMode("euler", Euler, "lerp of Euler angles in the channel's order (written angles kept)", ">"),
+    RotationMode("squad", Squad, "Shoemake's spherical quadrangle: C1 at the keys", "D"),
+    RotationMode("spline", Spline, "C2 rotation spline (SciPy's RotationSpline)", "^"),
+)
+MODES: dict[str, type[Mode]] = {name: entry.math for name, entry in ROTATION_MODE_TABLE.items()}
+ROTATION_MODES = tuple(ROTATION_MODE_TABLE)

@@ -1,10 +1,11 @@
 """Scalar and vector channels: every interpolation mode of SPEC §1 for numbers and lists.
 
 A key's mode governs the segment from that key to the next. Step, linear and all the cubic
-Hermite modes (catmull-rom, natural, pchip, akima, hermite, tcb) become one polynomial per
-segment in local time ``s = t - t_i``, computed once when the channel is built; sampling is
-then a segment search and a Horner evaluation. Easing, CSS cubic-bezier and Bézier-handle
-segments are evaluated on just the samples that fall into them.
+Hermite modes (the ``cubic`` family of ``scalar_modes``) become one polynomial per segment in
+local time ``s = t - t_i``, computed once when the channel is built; sampling is then a segment
+search and a Horner evaluation. Easing, CSS cubic-bezier and Bézier-handle segments are
+evaluated on just the samples that fall into them. Validation of times, chunking, extrapolation
+folding and end pinning are :class:`KeyframeCurve`'s.
 """
 
 from __future__ import annotations
@@ -17,39 +18,31 @@ from numpy.typing import ArrayLike, NDArray
 
 from . import slopes as slope_rules
 from .bezier import BezierSegments, bezier_handles
-from .easing import EASING_NAMES, css_cubic_bezier, ease
-from .timeline import SCALAR_EXTRAPOLATION, Segments, fold, pin_ends, segments
+from .easing import css_cubic_bezier, ease
+from .keyframe_curve import CSS_DEFAULT, KeyframeCurve, checked_modes
+from .scalar_modes import CUBIC_MODES, SCALAR_MODE_TABLE, SCALAR_MODES
+from .timeline import SCALAR_EXTRAPOLATION, Segments, segments
 
 Array = NDArray[np.float64]
 
-CUBIC_MODES = ("catmull-rom", "natural", "pchip", "akima", "hermite", "tcb")
-SCALAR_MODES = ("step", "linear", *CUBIC_MODES, "bezier", *EASING_NAMES, "cubic-bezier")
-CHUNK = 65536
-KEY_OPTIONS = ("interp", "in", "out", "slope", "tension", "continuity", "bias", "bezier")
 
-
-def _mode_list(interp: str | Sequence[str], k: int) -> list[str]:
-    modes = [interp] * k if isinstance(interp, str) else list(interp)
-    if len(modes) != k:
-        raise ValueError(f"expected {k} per-key modes, got {len(modes)}")
-    for m in modes:
-        if m not in SCALAR_MODES:
-            raise ValueError(f"unknown scalar interpolation mode {m!r}")
-    return modes
-
-
-class ScalarChannel:
+class ScalarChannel(KeyframeCurve):
     """A scalar ``(K,)`` or vector ``(K, D)`` channel, sampled with ``sample(t)``.
 
     ``interp`` is one mode for every key or a list with one per key; ``options`` is an optional
     list (one mapping per key) of the per-key fields of SPEC §1: ``in``, ``out``, ``slope``
     (hermite: value units per second; bezier: ``[dt, dv]`` handles), ``tension``,
     ``continuity``, ``bias`` (tcb) and ``bezier: [x1, y1, x2, y2]`` (cubic-bezier).
+    ``sample(t)`` has shape ``t.shape`` (scalar) or ``t.shape + (D,)`` (vector);
+    ``sample(t, order=1)`` (or ``derivative=True``) the time derivative in value units per second.
 
     >>> ch = ScalarChannel([0, 1, 2], [0.0, 10.0, 0.0], interp="catmull-rom")
     >>> float(ch.sample(0.5))
     6.25
     """
+
+    EXTRAPOLATION = SCALAR_EXTRAPOLATION
+    CHUNK = 65536
 
     def __init__(
         self,
@@ -59,26 +52,20 @@ class ScalarChannel:
         extrapolate: str = "constant",
         options: Sequence[Mapping[str, Any]] | None = None,
     ) -> None:
-        t = np.asarray(times, dtype=np.float64)
+        super().__init__(times, extrapolate)
+        t = self.times
         v = np.asarray(values, dtype=np.float64)
-        if t.ndim != 1 or len(t) == 0:
-            raise ValueError("times must be a non-empty 1-D array")
         if v.shape[:1] != t.shape or v.ndim > 2:
             raise ValueError(f"values must have shape ({len(t)},) or ({len(t)}, D), got {v.shape}")
-        if not (np.all(np.isfinite(t)) and np.all(np.isfinite(v))):
-            raise ValueError("times and values must be finite")
-        if np.any(np.diff(t) <= 0):
-            raise ValueError("key times must strictly increase")
-        if extrapolate not in SCALAR_EXTRAPOLATION:
-            raise ValueError(f"unknown extrapolation {extrapolate!r}")
+        if not np.all(np.isfinite(v)):
+            raise ValueError("values must be finite")
         self.vector = v.ndim == 2
-        self.times = t
         self.values = v.reshape(len(t), -1)
-        self.modes = _mode_list(interp, len(t))
+        self.width0 = self.width1 = self.values.shape[1]
+        self.modes = checked_modes(interp, len(t), SCALAR_MODE_TABLE, "scalar interpolation")
         self.options: list[Mapping[str, Any]] = [dict(o) for o in options] if options else [{} for _ in t]
         if len(self.options) != len(t):
             raise ValueError("options must have one mapping per key")
-        self.extrapolate = extrapolate
         self._build()
 
     # -- construction (per-key work, done once) -----------------------------------------------
@@ -88,15 +75,16 @@ class ScalarChannel:
         k, dim = p.shape
         nseg = max(k - 1, 0)
         seg_modes = self.modes[:nseg]
+        families = [SCALAR_MODE_TABLE[m].family for m in seg_modes]
         h = np.diff(t)
         self._coef = np.zeros((nseg, 4, dim))  # c0 + c1 s + c2 s² + c3 s³
         self._coef[:, 0] = p[:-1]
-        slopes_in, slopes_out = self._hermite_slopes(seg_modes)
-        for i, mode in enumerate(seg_modes):
-            if mode == "linear":
-                self._coef[i, 1] = (p[i + 1] - p[i]) / h[i]
-        cubic = np.array([m in CUBIC_MODES for m in seg_modes], dtype=bool)
+        linear = np.array([f == "linear" for f in families], dtype=bool)
+        if np.any(linear):
+            self._coef[linear, 1] = (p[1:] - p[:-1])[linear] / h[linear, None]
+        cubic = np.array([f == "cubic" for f in families], dtype=bool)
         if np.any(cubic):
+            slopes_in, slopes_out = self._cubic_slopes(seg_modes)
             hh = h[cubic, None]
             delta = (p[1:] - p[:-1])[cubic] / hh
             m0 = slopes_out[:-1][cubic]
@@ -104,61 +92,32 @@ class ScalarChannel:
             self._coef[cubic, 1] = m0
             self._coef[cubic, 2] = (3 * delta - 2 * m0 - m1) / hh
             self._coef[cubic, 3] = (m0 + m1 - 2 * delta) / (hh * hh)
-        self._special = np.array([m not in ("step", "linear", *CUBIC_MODES) for m in seg_modes], dtype=bool)
+        self._special = np.array([f not in ("step", "linear", "cubic") for f in families], dtype=bool)
         self._mode_code = np.array([SCALAR_MODES.index(m) for m in seg_modes], dtype=np.intp)
         self._css = np.array([self._css_params(j) for j in range(nseg)]).reshape(nseg, 4)
         self._any_special = bool(np.any(self._special))
-        self._all_linear = all(m == "linear" for m in seg_modes)
-        self._knots = t[:-1].copy()
+        self._all_linear = all(f == "linear" for f in families)
         self._lengths = h
         self._spans = np.diff(p, axis=0)
-        one = set(seg_modes)
-        self._one_special = seg_modes[0] if len(one) == 1 and self._any_special else None
+        self._one_special = seg_modes[0] if len(set(seg_modes)) == 1 and self._any_special else None
         self._bezier: BezierSegments | None = None
-        if "bezier" in seg_modes:
+        if "bezier" in families:
             cr = slope_rules.catmull_rom(t, p)
-            self._bezier = bezier_handles(t, p, cr, self.options, [m == "bezier" for m in seg_modes])
+            self._bezier = bezier_handles(t, p, cr, self.options, [f == "bezier" for f in families])
 
-    def _hermite_slopes(self, seg_modes: list[str]) -> tuple[Array, Array]:
-        """Incoming and outgoing slopes per key, ``(K, D)`` each, for the cubic segments."""
+    def _cubic_slopes(self, seg_modes: list[str]) -> tuple[Array, Array]:
+        """Incoming and outgoing slopes per key, ``(K, D)`` each: segment i uses the outgoing slope
+        of key i and the incoming slope of key i+1, both by segment i's own mode."""
         t, p = self.times, self.values
         s_in = np.zeros_like(p)
         s_out = np.zeros_like(p)
-        if len(t) < 2:
-            return s_in, s_out
-        needed = set(seg_modes) & set(CUBIC_MODES)
-        cr = slope_rules.catmull_rom(t, p)
-        by_mode: dict[str, tuple[Array, Array]] = {}
-        for mode in needed:
-            if mode == "catmull-rom":
-                by_mode[mode] = (cr, cr)
-            elif mode in ("natural", "pchip", "akima"):
-                m = {"natural": slope_rules.natural, "pchip": slope_rules.pchip, "akima": slope_rules.akima}[mode](t, p)
-                by_mode[mode] = (m, m)
-            elif mode == "tcb":
-                opt = self.options
-                tcb = [[float(o.get(f, 0.0)) for o in opt] for f in ("tension", "continuity", "bias")]
-                by_mode[mode] = slope_rules.tcb(t, p, *(np.array(a) for a in tcb))
-            else:  # hermite: explicit slopes, catmull-rom where missing
-                # a key's 'out' belongs to the segment leaving it, its 'in' to the one arriving,
-                # so only the sides that are hermite segments read them (a bezier neighbour's
-                # handles are [dt, dv] pairs, not slopes)
-                mi, mo = cr.copy(), cr.copy()
-                for j, o in enumerate(self.options):
-                    arriving = j > 0 and seg_modes[j - 1] == "hermite"
-                    leaving = j < len(seg_modes) and seg_modes[j] == "hermite"
-                    if arriving:
-                        mi[j] = o.get("in", o.get("slope", mi[j]))
-                    if leaving:
-                        mo[j] = o.get("out", o.get("slope", mo[j]))
-                by_mode[mode] = (mi, mo)
-        # segment i uses the outgoing slope of key i and the incoming slope of key i+1,
-        # both by segment i's mode
-        for i, mode in enumerate(seg_modes):
-            if mode in by_mode:
-                mi, mo = by_mode[mode]
-                s_out[i] = mo[i]
-                s_in[i + 1] = mi[i + 1]
+        for mode in sorted(set(seg_modes) & set(CUBIC_MODES)):
+            rule = SCALAR_MODE_TABLE[mode].slopes
+            assert rule is not None
+            mi, mo = rule(t, p, self.options, seg_modes)
+            rows = np.array([m == mode for m in seg_modes])
+            s_out[:-1][rows] = mo[:-1][rows]
+            s_in[1:][rows] = mi[1:][rows]
         return s_in, s_out
 
     def with_mode(self, interp: str) -> ScalarChannel:
@@ -168,40 +127,27 @@ class ScalarChannel:
 
     # -- evaluation -------------------------------------------------------------------------
 
-    def sample(self, t: ArrayLike, derivative: bool = False) -> Array:
-        """Values at times ``t`` (any shape): shape ``t.shape`` for a scalar channel,
-        ``t.shape + (D,)`` for a vector one. With ``derivative`` the analytic time
-        derivative (value units per second) instead."""
-        t = np.asarray(t, dtype=np.float64)
-        flat = t.reshape(-1)
-        if self._all_linear and not derivative and self.extrapolate == "constant" and len(self.times) > 1:
-            out = self._inside(flat, False)
-        elif len(flat) <= CHUNK:
-            out = self._evaluate(flat, derivative)
-        else:
-            # cache-sized blocks: the temporaries stay in cache
-            out = np.empty((len(flat), self.values.shape[1]))
-            for a in range(0, len(flat), CHUNK):
-                out[a : a + CHUNK] = self._evaluate(flat[a : a + CHUNK], derivative)
-        shape = t.shape + ((out.shape[1],) if self.vector else ())
-        return out.reshape(shape)
+    def sample(self, t: ArrayLike, order: int = 0, derivative: bool = False) -> Array:
+        """Values at times ``t`` (any shape), or with ``order=1`` (``derivative``) the analytic
+        time derivative in value units per second."""
+        order = 1 if derivative else order
+        if self._all_linear and order == 0 and self.extrapolate == "constant" and len(self.times) > 1:
+            t = np.asarray(t, dtype=np.float64)
+            return self._shaped(self._inside(t.reshape(-1), 0, False), t.shape, 0)
+        return super().sample(t, order)
 
-    def _evaluate(self, t: Array, derivative: bool) -> Array:
-        times, p = self.times, self.values
-        t0, tn = float(times[0]), float(times[-1])
-        if len(times) == 1:
-            return np.zeros((len(t), p.shape[1])) if derivative else np.repeat(p, len(t), axis=0)
-        if self.extrapolate == "constant":
-            # the segment math is evaluated as is and the ends are held afterwards: no folding
-            return self._inside(t, derivative, hold_ends=True)
-        t_in, k, direction = fold(t, t0, tn, self.extrapolate)
-        out = self._inside(t_in, derivative)
-        if derivative:
-            out *= direction[:, None]
-        if self.extrapolate == "cycle-offset" and not derivative:
+    def _shaped(self, out: Array, shape: tuple[int, ...], order: int) -> Array:
+        return out.reshape(shape + ((out.shape[1],) if self.vector else ()))
+
+    def _constant(self, n: int, order: int) -> Array:
+        return np.zeros((n, self.values.shape[1])) if order else np.repeat(self.values, n, axis=0)
+
+    def _beyond(self, t: Array, out: Array, k: Array, order: int) -> Array:
+        p = self.values
+        if self.extrapolate == "cycle-offset" and not order:
             out += k[:, None] * (p[-1] - p[0])
         elif self.extrapolate == "linear":
-            out = self._extend_linearly(t, out, derivative)
+            out = self._extend_linearly(t, out, bool(order))
         return out
 
     def _extend_linearly(self, t: Array, out: Array, derivative: bool) -> Array:
@@ -219,18 +165,16 @@ class ScalarChannel:
             out[after] += (t[after] - tn)[:, None] * slope[1]
         return out
 
-    def _inside(self, t: Array, derivative: bool, hold_ends: bool = False) -> Array:
-        """Values (or derivatives) at times inside ``[t_0, t_n]``; with ``hold_ends`` also
-        outside, holding the end values (derivative 0)."""
+    def _inside(self, t: Array, order: int, hold_ends: bool) -> Array:
         times, p = self.times, self.values
-        if self._all_linear and not derivative:
+        if self._all_linear and not order:
             # numpy's own linear interpolation holds the ends and returns p_n at t_n
             if p.shape[1] == 1:
                 return np.interp(t, times, p[:, 0])[:, None]
             return np.stack([np.interp(t, times, p[:, d]) for d in range(p.shape[1])], axis=1)
         seg = segments(times, t)
-        out = self._segment_values(t, seg, derivative)
-        return pin_ends(out, t, times, p[0], p[-1], seg, derivative, hold_ends)
+        out = self._segment_values(t, seg, bool(order))
+        return self._pin(out, t, times, p[0], p[-1], seg, bool(order), hold_ends)
 
     def _segment_values(self, t: Array, seg: Segments, derivative: bool) -> Array:
         if self._one_special is not None:  # no polynomial segments at all
@@ -270,12 +214,13 @@ class ScalarChannel:
     def _special_mode(self, mode: str, t: Array, seg: Segments, derivative: bool) -> Array:
         """Values ``(m, D)`` of easing, CSS cubic-bezier or Bezier-handle segments."""
         p = self.values
-        if mode == "bezier":
+        family = SCALAR_MODE_TABLE[mode].family
+        if family == "bezier":
             assert self._bezier is not None
             return self._bezier.evaluate(t, seg, derivative)
         h = seg.take(self._lengths)
         u = np.clip((t - seg.take(self._knots)) / h, 0.0, 1.0)
-        if mode == "cubic-bezier":
+        if family == "css":
             c = seg.take(self._css)
             e, de = css_cubic_bezier(c[:, 0], c[:, 1], c[:, 2], c[:, 3], u)
         else:
@@ -284,5 +229,8 @@ class ScalarChannel:
         return span * (de / h)[:, None] if derivative else seg.take(p[:-1]) + span * e[:, None]
 
     def _css_params(self, j: int) -> tuple[float, float, float, float]:
-        b = self.options[j].get("bezier", (0.25, 0.1, 0.25, 1.0))
+        b = self.options[j].get("bezier", CSS_DEFAULT)
         return (float(b[0]), float(b[1]), float(b[2]), float(b[3]))
+
+
+__all__ = ["CUBIC_MODES", "SCALAR_MODES", "ScalarChannel"]

@@ -11,10 +11,10 @@ import yaml
 
 from .. import rotations as rot
 from ..clip import Channel
-from ..curves.easing import EASING_NAMES
 from ..curves.rotation import RotationChannel
 from ..curves.rotation_modes import ROTATION_MODES
 from ..curves.scalar import SCALAR_MODES, ScalarChannel
+from ..curves.scalar_modes import EASES, KEY_OPTIONS, OPTION_SIDES, SCALAR_MODE_TABLE
 from ..curves.timeline import ROTATION_EXTRAPOLATION, SCALAR_EXTRAPOLATION
 from ..errors import ClipWarning
 from ..rotation_input import axis_angle_input, matrix_input, quat_input
@@ -22,10 +22,9 @@ from . import nodes as N
 
 CHANNEL_FIELDS = ("type", "interp", "extrapolate", "keys", "order", "shortest", "ease", "bezier",
                   "tension", "continuity", "bias")  # fmt: skip
-SCALAR_KEY_FIELDS = ("t", "v", "interp", "in", "out", "slope", "tension", "continuity", "bias", "bezier")
+SCALAR_KEY_FIELDS = ("t", "v", "interp", *KEY_OPTIONS)
 ROTATION_FORMS = ("quat", "euler", "axis", "rotvec", "matrix", "rpy")
 ROTATION_KEY_FIELDS = ("t", "v", *ROTATION_FORMS, "angle", "order", "interp", "ease", "bezier")
-EASES = (*EASING_NAMES, "cubic-bezier")
 
 
 @dataclass
@@ -195,16 +194,6 @@ def _handle(node: yaml.Node, ctx: N.Ctx, where: str, width: int, vector: bool, i
     return dt, dv
 
 
-def _governed(node: yaml.Node, field: str, mode: str, ok: bool, arriving: str | None, leaving: str | None,
-              ctx: N.Ctx, kw: str) -> None:  # fmt: skip
-    """Refuse a per-key option that no segment governed by ``mode`` beside the key takes."""
-    if ok:
-        return
-    around = " and ".join(f"{m} {side}" for m, side in ((arriving, "arriving"), (leaving, "leaving")) if m)
-    raise ctx.error(node, f"{kw}.{field}", f"'{field}' is an option of {mode} segments, and the segments here are "
-                                           f"{around or 'none'}")  # fmt: skip
-
-
 def _scalar_options(
     i: int,
     raw: list[dict[str, yaml.Node]],
@@ -216,38 +205,49 @@ def _scalar_options(
     vector: bool,
     warnings: list[ClipWarning],
 ) -> dict[str, Any]:
+    """Key ``i``'s options, each read by the kind the governing mode's table entry gives it: a
+    key's ``out`` (and ``bezier``) belongs to the segment leaving it, its ``in`` to the one
+    arriving, the others to either. An option no governing mode takes is refused."""
     opts: dict[str, Any] = dict(channel_opts)
     extra = raw[i]
-    last = i == len(modes) - 1
-    # the modes of the segments arriving at and leaving this key (None outside the keys)
     arriving = modes[i - 1] if i > 0 else None
-    leaving = modes[i] if not last else None
-    sides = {m for m in (arriving, leaving) if m is not None}
-    for f in ("tension", "continuity", "bias"):
-        if f in extra:
-            _governed(extra[f], f, "tcb", "tcb" in sides, arriving, leaving, ctx, kw)
-            opts[f] = N.number(extra[f], ctx, f"{kw}.{f}")
-    if "bezier" in extra:
-        _governed(extra["bezier"], "bezier", "cubic-bezier", leaving == "cubic-bezier", None, leaving, ctx, kw)
-        opts["bezier"] = _css(extra["bezier"], ctx, f"{kw}.bezier")
-    if modes[i] == "cubic-bezier" and not last and "bezier" not in opts:
-        raise ctx.error(None, kw, "cubic-bezier needs 'bezier: [x1, y1, x2, y2]' on the key or the channel")
-    if "slope" in extra:
-        _governed(extra["slope"], "slope", "hermite", "hermite" in sides, arriving, leaving, ctx, kw)
-        opts["slope"] = _slope(extra["slope"], ctx, f"{kw}.slope", width, vector)
-    # 'out' belongs to the segment leaving this key, 'in' to the one arriving at it
-    for f, seg_mode in (("out", leaving), ("in", arriving)):
-        if f not in extra:
-            continue
-        if seg_mode == "bezier":
-            opts[f] = _handle(extra[f], ctx, f"{kw}.{f}", width, vector, incoming=(f == "in"))
-        elif seg_mode == "hermite":
-            opts[f] = _slope(extra[f], ctx, f"{kw}.{f}", width, vector)
-        else:
-            side = "leaving" if f == "out" else "arriving at"
-            what = f"the segment {side} this key is {seg_mode}" if seg_mode else f"no segment is {side} this key"
-            raise ctx.error(extra[f], f"{kw}.{f}", f"'{f}' is a hermite slope or a bezier handle, but {what}")
+    leaving = modes[i] if i < len(modes) - 1 else None
+    for f, node in extra.items():
+        side = OPTION_SIDES.get(f)
+        candidates = [leaving] if side == "leaving" else [arriving] if side == "arriving" else [arriving, leaving]
+        governing = [m for m in candidates if m is not None and f in SCALAR_MODE_TABLE[m].options]
+        if not governing:
+            raise ctx.error(node, f"{kw}.{f}", _not_taken(f, side, arriving, leaving))
+        kind = SCALAR_MODE_TABLE[governing[0]].options[f]
+        opts[f] = _option_value(kind, node, ctx, f"{kw}.{f}", width, vector, incoming=(f == "in"))
+    if leaving is not None:
+        for f in SCALAR_MODE_TABLE[leaving].required:
+            if f not in opts:
+                raise ctx.error(None, kw, f"{leaving} needs '{f}' on the key or the channel")
     return opts
+
+
+def _option_value(kind: str, node: yaml.Node, ctx: N.Ctx, where: str, width: int, vector: bool,
+                  incoming: bool) -> Any:  # fmt: skip
+    if kind == "slope":
+        return _slope(node, ctx, where, width, vector)
+    if kind == "handle":
+        return _handle(node, ctx, where, width, vector, incoming)
+    if kind == "css":
+        return _css(node, ctx, where)
+    return N.number(node, ctx, where)
+
+
+def _not_taken(f: str, side: str | None, arriving: str | None, leaving: str | None) -> str:
+    takers = [n for n, m in SCALAR_MODE_TABLE.items() if f in m.options]
+    if side is not None:
+        seg = leaving if side == "leaving" else arriving
+        where = f"the segment {side} this key is {seg}" if seg else f"no segment is {side} this key"
+        where = where.replace("arriving this", "arriving at this")
+    else:
+        around = " and ".join(f"{m} {s}" for m, s in ((arriving, "arriving"), (leaving, "leaving")) if m)
+        where = f"the segments here are {around or 'none'}"
+    return f"'{f}' is an option of {', '.join(takers)} segments, and {where}"
 
 
 # --- rotations -----------------------------------------------------------------------------

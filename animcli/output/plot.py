@@ -14,6 +14,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
+from ..curves.rotation_modes import ROTATION_MODE_TABLE
+from ..curves.scalar_modes import SCALAR_MODE_TABLE
 from ..errors import ClipError
 from .atomic import atomic_file
 from .plot_data import PlotData
@@ -22,9 +24,8 @@ FORMATS = ("png", "svg", "pdf")
 DPI = 100
 PALETTE = ["#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b", "#e377c2", "#17becf", "#7f7f7f"]
 COMPONENT_STYLES = ["-", "--", ":", "-."]
-MODE_MARKERS = {"step": "s", "linear": "o", "slerp": "o", "nlerp": "v", "lerp": "v", "catmull-rom": "D",
-                "natural": "^", "pchip": "P", "akima": "X", "hermite": "h", "bezier": "*", "tcb": "p",
-                "squad": "D", "spline": "^", "expmap": "<", "euler": ">", "axis-angle": "d"}  # fmt: skip
+MODE_MARKERS = {**{n: m.marker for n, m in SCALAR_MODE_TABLE.items()},
+                **{n: m.marker for n, m in ROTATION_MODE_TABLE.items()}}  # fmt: skip
 
 
 @dataclass

@@ -1,0 +1,157 @@
+"""The base of every channel: keys in time, and everything about sampling them that does not
+depend on the interpolation mode.
+
+:class:`KeyframeCurve` validates the key times and the per-key modes (against a mode table),
+cuts long sample arrays into cache-sized blocks, folds times by the extrapolation mode, applies
+per-segment easing, and pins the end values. A subclass writes only :meth:`_inside`: the values
+(``order=0``) or derivatives (``order=1``) of its segments at times inside the keys (three.js's
+``Interpolant`` template method, on whole arrays).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .easing import css_cubic_bezier, ease, is_easing
+from .timeline import fold, pin_ends
+
+Array = NDArray[np.float64]
+CSS_DEFAULT = (0.25, 0.1, 0.25, 1.0)  # CSS's `ease`, the cubic-bezier a key gets without `bezier:`
+
+
+def checked_times(times: ArrayLike) -> Array:
+    """Key times ``(K,)``: at least one, finite, strictly increasing (``ValueError`` else)."""
+    t = np.asarray(times, dtype=np.float64)
+    if t.ndim != 1 or len(t) == 0:
+        raise ValueError("times must be a non-empty 1-D array")
+    if not np.all(np.isfinite(t)):
+        raise ValueError("key times must be finite")
+    if np.any(np.diff(t) <= 0):
+        raise ValueError("key times must strictly increase")
+    return t
+
+
+def checked_modes(interp: str | Sequence[str], k: int, table: Mapping[str, Any], what: str) -> list[str]:
+    """One mode name per key, each a key of ``table`` (``ValueError`` else)."""
+    modes = [interp] * k if isinstance(interp, str) else list(interp)
+    if len(modes) != k:
+        raise ValueError(f"expected {k} per-key modes, got {len(modes)}")
+    for m in modes:
+        if m not in table:
+            raise ValueError(f"unknown {what} mode {m!r}")
+    return modes
+
+
+class KeyframeCurve:
+    """Keys at ``times (K,)`` sampled by :meth:`sample`; subclasses define the segment math.
+
+    Class attributes a subclass sets: ``EXTRAPOLATION`` (the modes it allows) and ``CHUNK``
+    (samples per block). Instances set ``width0`` and ``width1``: the output width of values
+    and of derivatives.
+    """
+
+    EXTRAPOLATION: tuple[str, ...] = ("constant",)
+    CHUNK = 32768
+    width0 = 1
+    width1 = 1
+
+    def __init__(self, times: ArrayLike, extrapolate: str) -> None:
+        self.times = checked_times(times)
+        if extrapolate not in self.EXTRAPOLATION:
+            raise ValueError(f"unknown extrapolation {extrapolate!r}; expected one of {', '.join(self.EXTRAPOLATION)}")
+        self.extrapolate = extrapolate
+        nseg = max(len(self.times) - 1, 1)
+        self._knots = self.times[:-1].copy() if len(self.times) > 1 else self.times.copy()
+        self._inv_length = 1.0 / np.diff(self.times) if len(self.times) > 1 else np.ones(nseg)
+        self._ease_names: list[str] = []
+        self._ease_codes = np.full(nseg, -1, dtype=np.intp)
+        self._css = np.tile(CSS_DEFAULT, (nseg, 1))
+
+    # -- sampling ---------------------------------------------------------------------------
+
+    def sample(self, t: ArrayLike, order: int = 0) -> Array:
+        """Values (``order=0``) or time derivatives (``order=1``) at times ``t`` of any shape."""
+        t = np.asarray(t, dtype=np.float64)
+        flat = t.reshape(-1)
+        out = self._constant(len(flat), order) if len(self.times) == 1 else self._blocks(flat, order)
+        return self._shaped(out, t.shape, order)
+
+    def _width(self, order: int) -> int:
+        return self.width1 if order == 1 else self.width0
+
+    def _shaped(self, out: Array, shape: tuple[int, ...], order: int) -> Array:
+        return out.reshape((*shape, out.shape[1]))
+
+    def _blocks(self, t: Array, order: int) -> Array:
+        if len(t) <= self.CHUNK:
+            return self._evaluate(t, order)
+        # cache-sized blocks: the temporaries stay in cache
+        out = np.empty((len(t), self._width(order)))
+        for a in range(0, len(t), self.CHUNK):
+            out[a : a + self.CHUNK] = self._evaluate(t[a : a + self.CHUNK], order)
+        return out
+
+    def _evaluate(self, t: Array, order: int) -> Array:
+        if self.extrapolate == "constant":
+            # the segment math is evaluated as is and the ends are held afterwards: no folding
+            return self._inside(t, order, hold_ends=True)
+        t_in, k, direction = fold(t, float(self.times[0]), float(self.times[-1]), self.extrapolate)
+        out = self._inside(t_in, order, hold_ends=False)
+        if order == 1:
+            out *= direction[:, None]
+        return self._beyond(t, out, k, order)
+
+    # -- what subclasses write ----------------------------------------------------------------
+
+    def _constant(self, n: int, order: int) -> Array:  # pragma: no cover - abstract
+        """The output of a one-key curve at ``n`` times."""
+        raise NotImplementedError
+
+    def _inside(self, t: Array, order: int, hold_ends: bool) -> Array:  # pragma: no cover - abstract
+        """The segments' output at times inside the keys (and, with ``hold_ends``, the end values
+        held outside them)."""
+        raise NotImplementedError
+
+    def _beyond(self, t: Array, out: Array, k: Array, order: int) -> Array:
+        """Adjust folded output outside the keys (``k`` is the repetition index); as is by default."""
+        return out
+
+    # -- shared pieces -------------------------------------------------------------------------
+
+    @staticmethod
+    def _pin(out: Array, t: Array, times: Array, first: Array, last: Array, seg: Any, derivative: bool,
+             hold_ends: bool) -> Array:  # fmt: skip
+        return pin_ends(out, t, times, first, last, seg, derivative, hold_ends)
+
+    def _set_eases(self, eases: Sequence[str | None], options: Sequence[Mapping[str, Any]]) -> None:
+        """Per-segment easing (the name on each key governs the segment leaving it) and the
+        ``bezier: [x1, y1, x2, y2]`` of ``cubic-bezier`` eases."""
+        for e in eases:
+            if e is not None and not is_easing(e):
+                raise ValueError(f"unknown easing {e!r}")
+        nseg = len(self.times) - 1
+        self._ease_names = sorted({e for e in eases[:-1] if e is not None})
+        self._ease_codes = np.array([-1 if e is None else self._ease_names.index(e) for e in eases[:-1]],
+                                    dtype=np.intp)  # fmt: skip
+        self._css = np.array([tuple(options[j].get("bezier", CSS_DEFAULT)) for j in range(max(nseg, 0))],
+                             dtype=np.float64).reshape(-1, 4)  # fmt: skip
+
+    def _eased(self, segment: NDArray[np.intp], u: Array) -> tuple[Array, Array]:
+        """``(e(u), de/du)`` of each sample's segment easing (``u`` itself where none)."""
+        codes = self._ease_codes[segment]
+        e = u.copy()
+        de = np.ones_like(u)
+        for code, name in enumerate(self._ease_names):
+            sel = codes == code
+            if not np.any(sel):
+                continue
+            if name == "cubic-bezier":
+                c = self._css[segment[sel]]
+                e[sel], de[sel] = css_cubic_bezier(c[:, 0], c[:, 1], c[:, 2], c[:, 3], u[sel])
+            else:
+                e[sel], de[sel] = ease(name, u[sel])
+        return e, de
