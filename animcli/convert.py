@@ -1,4 +1,4 @@
-"""``animcli convert``: any orientation representation to any other, row by row."""
+"""``animcli convert``: any orientation form to any other, row by row (see ``rotation_forms``)."""
 
 from __future__ import annotations
 
@@ -6,43 +6,28 @@ import numpy as np
 from numpy.typing import NDArray
 
 from . import rotations as rot
-from .output.table import Representation
-from .rotation_input import axis_angle_input, matrix_input, quat_input
+from .errors import ClipError
+from .rotation_forms import Representation
 
 Array = NDArray[np.float64]
-WIDTH = {"quat": 4, "matrix": 9, "rotvec": 3, "axis-angle": 4, "euler": 3, "rpy": 3}
 
 
 def parse_form(text: str) -> Representation:
-    """A representation name as in ``--rotations`` (``ValueError`` when unknown)."""
+    """A form name as in ``--rotations`` (``ValueError`` when unknown)."""
     return Representation.parse(text)
 
 
 def to_quat(form: Representation, rows: Array, scale: float) -> tuple[Array, list[str]]:
-    """Quaternions ``(M, 4)`` from rows ``(M, width)``; notes about renormalising or projecting."""
-    notes: list[str] = []
-    if form.kind == "quat":
-        checked = [quat_input(row) for row in rows.tolist()]
-        notes += sorted({"quaternion renormalised" for _, note in checked if note})
-        return np.array([q for q, _ in checked]).reshape(-1, 4), notes
-    if form.kind == "matrix":
-        mats = []
-        for row in rows:
-            m, note = matrix_input(row.reshape(3, 3))
-            mats.append(m)
-            if note and "matrix not orthonormal: projected onto the nearest rotation" not in notes:
-                notes.append("matrix not orthonormal: projected onto the nearest rotation")
-        return rot.quat_from_matrix(np.array(mats).reshape(-1, 3, 3)), notes
-    if form.kind == "axis-angle":
-        for row in rows.tolist():
-            axis_angle_input(row[:3], row[3])
-    if form.kind == "rotvec":
-        return rot.quat_from_rotvec(rows * scale), notes
-    if form.kind == "axis-angle":  # checked above
-        return rot.quat_from_axis_angle(rows[:, :3], rows[:, 3] * scale), notes
-    if form.kind == "euler":
-        return rot.quat_from_euler(rows * scale, form.order), notes
-    return rot.quat_from_rpy(rows * scale), notes
+    """Quaternions ``(M, 4)`` from rows ``(M, width)`` (angles in units of ``scale`` radians),
+    each checked by the form's input rule; notes about renormalising or projecting."""
+    notes: dict[str, str] = {}  # one note per kind (the first row's words), not one per row
+    checked = []
+    for row in rows.tolist():
+        clean, note = form.check(row)
+        checked.append(clean)
+        if note:
+            notes.setdefault(note.split(" ")[0], note)
+    return form.to_quat(np.array(checked, dtype=np.float64).reshape(-1, form.width), scale), list(notes.values())
 
 
 def convert_rows(src: Representation, dst: Representation, rows: list[list[float]],
@@ -50,9 +35,7 @@ def convert_rows(src: Representation, dst: Representation, rows: list[list[float
     """Convert rows of numbers from ``src`` to ``dst`` (angles in degrees unless not ``degrees``);
     returns the rows and notes for warnings. Raises ``ClipError`` (file ``convert``) for a row of
     the wrong width, a non-finite number or a value that is no orientation."""
-    from .errors import ClipError
-
-    width = WIDTH[src.kind]
+    width = src.width
     for i, row in enumerate(rows, 1):
         if len(row) != width:
             raise ClipError(f"row {i}: {src.kind} takes {width} numbers, found {len(row)}", file="convert")

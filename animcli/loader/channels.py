@@ -17,13 +17,14 @@ from ..curves.scalar import SCALAR_MODES, ScalarChannel
 from ..curves.scalar_modes import EASES, KEY_OPTIONS, OPTION_SIDES, SCALAR_MODE_TABLE
 from ..curves.timeline import ROTATION_EXTRAPOLATION, SCALAR_EXTRAPOLATION
 from ..errors import ClipWarning
-from ..rotation_input import axis_angle_input, matrix_input, quat_input
+from ..rotation_forms import ROTATION_FORM_TABLE, Representation
 from . import nodes as N
 
 CHANNEL_FIELDS = ("type", "interp", "extrapolate", "keys", "order", "shortest", "ease", "bezier",
                   "tension", "continuity", "bias")  # fmt: skip
 SCALAR_KEY_FIELDS = ("t", "v", "interp", *KEY_OPTIONS)
-ROTATION_FORMS = ("quat", "euler", "axis", "rotvec", "matrix", "rpy")
+FORM_BY_KEY = {f.key_field: f for f in ROTATION_FORM_TABLE.values()}
+ROTATION_FORMS = tuple(FORM_BY_KEY)  # the key fields that hold an orientation
 ROTATION_KEY_FIELDS = ("t", "v", *ROTATION_FORMS, "angle", "order", "interp", "ease", "bezier")
 
 
@@ -344,85 +345,64 @@ def _orientation(
     """The key's orientation as ``((form, order), numbers, euler)``, checked here and turned into
     quaternions for all keys at once by ``_to_quats``. ``euler`` holds the written angles (file
     units) when the key is written as Euler angles in the channel's order (NaN otherwise)."""
-    forms = [f for f in ROTATION_FORMS if f in extra]
+    fields = [f for f in ROTATION_FORMS if f in extra]
     if "angle" in extra and "axis" not in extra:
         raise ctx.error(extra["angle"], f"{kw}.angle", "'angle' goes with 'axis'")
-    if len(forms) != 1:
+    if len(fields) != 1:
         msg = (
             "needs an orientation: one of " + ", ".join(ROTATION_FORMS)
-            if not forms
-            else f"has more than one orientation ({', '.join(forms)}); keep one"
+            if not fields
+            else f"has more than one orientation ({', '.join(fields)}); keep one"
         )
         raise ctx.error(key, kw, msg)
-    form = forms[0]
-    node = extra[form]
-    fw = f"{kw}.{form}"
+    field = fields[0]
+    form = FORM_BY_KEY[field]
+    node = extra[field]
+    fw = f"{kw}.{field}"
     nan = [math.nan] * 3
-    if "order" in extra and form != "euler":
+    if "order" in extra and not form.ordered:
         raise ctx.error(extra["order"], f"{kw}.order", "'order' goes with 'euler'")
-    if form == "quat":
-        try:
-            q, note = quat_input(N.numbers(node, ctx, fw, 4))
-        except ValueError as exc:
-            raise ctx.error(node, fw, str(exc)) from None
-        if note:
-            warnings.append(ClipWarning(note, ctx.file, *_mark(node), fw))
-        info.written_quats.append((index, np.array(q)))
-        return ("quat", ""), q, nan
-    if form == "euler":
-        order = channel_order
-        if "order" in extra:
-            order = N.choice(extra["order"], ctx, f"{kw}.order", rot.EULER_ORDERS, "Euler order")
-        written = N.numbers(node, ctx, fw, 3)
-        info.euler_keyed = True
-        return ("euler", order), [a * scale for a in written], (written if order == channel_order else nan)
-    if form in ("rpy", "rotvec"):
-        if form == "rpy":
-            info.euler_keyed = True
-        return (form, ""), [a * scale for a in N.numbers(node, ctx, fw, 3)], nan
-    if form == "axis":
-        axis = N.numbers(node, ctx, fw, 3)
+    order = ""
+    if form.ordered:
+        order = N.choice(extra["order"], ctx, f"{kw}.order", rot.EULER_ORDERS, "Euler order") if "order" in extra \
+            else channel_order  # fmt: skip
+    # the numbers as written (file units), laid out as the form's row
+    if form.name == "matrix":
+        rows = N.sequence(node, ctx, fw)
+        if len(rows) != 3:
+            raise ctx.error(node, fw, f"a matrix is 3 rows of 3 numbers, found {len(rows)} rows")
+        written = [x for j, r in enumerate(rows) for x in N.numbers(r, ctx, f"{fw}[{j}]", 3)]
+    elif form.name == "axis-angle":
         if "angle" not in extra:
             raise ctx.error(node, fw, "'axis' needs an 'angle'")
-        angle = N.number(extra["angle"], ctx, f"{kw}.angle") * scale
-        try:
-            axis_angle_input(axis, angle)
-        except ValueError as exc:
-            raise ctx.error(node, fw, str(exc)) from None
-        return ("axis", ""), [*axis, angle], nan
-    rows = N.sequence(node, ctx, fw)
-    if len(rows) != 3:
-        raise ctx.error(node, fw, f"a matrix is 3 rows of 3 numbers, found {len(rows)} rows")
-    mat = np.array([N.numbers(r, ctx, f"{fw}[{j}]", 3) for j, r in enumerate(rows)])
+        written = [*N.numbers(node, ctx, fw, 3), N.number(extra["angle"], ctx, f"{kw}.angle")]
+    else:
+        written = N.numbers(node, ctx, fw, form.width)
+    rep = Representation(form.name, order)
     try:
-        mat, note = matrix_input(mat)
+        clean, note = rep.check(written)
     except ValueError as exc:
         raise ctx.error(node, fw, str(exc)) from None
     if note:
         warnings.append(ClipWarning(note, ctx.file, *_mark(node), fw))
-    return ("matrix", ""), mat.reshape(-1).tolist(), nan
+    angles = rep.angle_columns()
+    numbers = [x * scale if a else x for x, a in zip(clean, angles, strict=True)]
+    if form.continuity == "sign":
+        info.written_quats.append((index, rep.to_quat(np.array([clean]), 1.0)[0]))
+    if form.continuity == "euler":
+        info.euler_keyed = True
+    euler = written if form.ordered and order == channel_order else nan
+    return (form.name, order), numbers, euler
 
 
 def _to_quats(forms: list[tuple[str, str]], numbers: list[list[float]]) -> np.ndarray:
-    """Unit quaternions ``(K, 4)`` for keys given as ``(form, order)`` and their numbers,
-    converted form by form in whole arrays."""
+    """Unit quaternions ``(K, 4)`` for keys given as ``(form, order)`` and their numbers (angles
+    in radians), converted form by form in whole arrays."""
     out = np.empty((len(forms), 4))
     groups: dict[tuple[str, str], list[int]] = {}
     for k, f in enumerate(forms):
         groups.setdefault(f, []).append(k)
     for (form, order), rows in groups.items():
         v = np.array([numbers[k] for k in rows], dtype=np.float64)
-        if form == "quat":
-            q = v
-        elif form == "euler":
-            q = rot.quat_from_euler(v, order)
-        elif form == "rpy":
-            q = rot.quat_from_rpy(v)
-        elif form == "rotvec":
-            q = rot.quat_from_rotvec(v)
-        elif form == "axis":
-            q = rot.quat_from_axis_angle(v[:, :3], v[:, 3])
-        else:
-            q = rot.quat_from_matrix(v.reshape(-1, 3, 3))
-        out[rows] = q
+        out[rows] = Representation(form, order).to_quat(v, 1.0)
     return out

@@ -17,58 +17,12 @@ from numpy.typing import NDArray
 from .. import rotations as rot
 from ..clip import Clip
 from ..curves.rotation import RotationChannel
+from ..rotation_forms import Representation
 from .angle_columns import axis_angle_columns, continuous_rotvecs, continuous_triples
 from .formatting import formatted_blocks, number_formatter, times_distinct
 
 Array = NDArray[np.float64]
 CHUNK = 65536
-REPRESENTATIONS = ("quat", "matrix", "rotvec", "axis-angle", "euler:ORDER", "rpy")
-
-
-@dataclass(frozen=True)
-class Representation:
-    """How rotation channels become columns: ``kind`` is quat, matrix, rotvec, axis-angle,
-    euler or rpy; ``order`` the Euler order for euler."""
-
-    kind: str
-    order: str = ""
-
-    @classmethod
-    def parse(cls, text: str) -> Representation:
-        """``quat``, ``matrix``, ``rotvec``, ``axis-angle``, ``euler:ORDER`` or ``rpy``; ``ValueError`` else."""
-        kind, _, order = text.partition(":")
-        if kind == "euler":
-            rot.check_euler_order(order or "ZYX")
-            return cls("euler", order or "ZYX")
-        if kind in ("quat", "matrix", "rotvec", "axis-angle", "rpy") and not order:
-            return cls(kind)
-        raise ValueError(f"unknown rotation representation {text!r}; expected one of {', '.join(REPRESENTATIONS)}")
-
-    def suffixes(self) -> list[str]:
-        if self.kind == "quat":
-            return ["w", "x", "y", "z"]
-        if self.kind == "matrix":
-            return [f"m{i}{j}" for i in range(3) for j in range(3)]
-        if self.kind == "rotvec":
-            return ["rx", "ry", "rz"]
-        if self.kind == "axis-angle":
-            return ["ax", "ay", "az", "angle"]
-        return ["e1", "e2", "e3"]
-
-    def convert(self, q: Array, angle_scale: float) -> Array:
-        """Quaternions ``(M, 4)`` to this representation's columns ``(M, C)``; angles in file units."""
-        if self.kind == "quat":
-            return q
-        if self.kind == "matrix":
-            return rot.matrix_from_quat(q).reshape(len(q), 9)
-        if self.kind == "rotvec":
-            return rot.rotvec_from_quat(q) / angle_scale
-        if self.kind == "axis-angle":
-            axis, angle = rot.axis_angle_from_quat(q)
-            return np.concatenate((axis, (angle / angle_scale)[:, None]), axis=1)
-        if self.kind == "euler":
-            return rot.euler_from_quat(q, self.order) / angle_scale
-        return rot.rpy_from_quat(q) / angle_scale
 
 
 class RotationColumns:
@@ -89,28 +43,28 @@ class RotationColumns:
 
     def __call__(self, t: Array, q: Array) -> Array:
         """Columns ``(M, C)`` for samples at ``t (M,)`` with quaternions ``q (M, 4)``."""
-        kind = self.rep.kind
-        if kind == "quat":
+        rep = self.rep
+        rule = rep.form.continuity
+        if rule == "sign":
             v = rot.quat_sign_continuous(q if self.last_quat is None else np.concatenate((self.last_quat[None], q)))
             v = v if self.last_quat is None else v[1:]
             if len(v):
                 self.last_quat = v[-1]
-            return v
-        if kind == "matrix":
-            return rot.matrix_from_quat(q).reshape(len(q), 9)
-        if kind in ("euler", "rpy"):
+            return rep.form.from_quat(v, rep.order)
+        if rule == "none":
+            return rep.convert(q, self.scale)
+        if rule == "euler":
             if self.direct:
                 out = self.curve.euler_angles(t)
             else:
-                principal = rot.euler_from_quat(q, self.rep.order) if kind == "euler" else rot.rpy_from_quat(q)
-                out = continuous_triples(principal, self.proper, self.last)
+                out = continuous_triples(rep.form.from_quat(q, rep.order), self.proper, self.last)
         else:
             out = continuous_rotvecs(q, self.last)
         if len(out):
             self.last = out[-1]
         if self.direct:
             return self._at_keys(t, out / self.scale)
-        if kind == "axis-angle":
+        if rule == "axis-angle":
             columns = axis_angle_columns(out, self.last_axis)
             if len(columns):
                 self.last_axis = columns[-1, :3]
