@@ -88,6 +88,11 @@ class RotationForm:
     def key_field(self) -> str:
         return self.key or self.name
 
+    @property
+    def angle_mask(self) -> tuple[bool, ...]:
+        """Which of the ``width`` numbers are angles (in the clip's units)."""
+        return tuple(self.angles == "all" or (self.angles == "last" and i == self.width - 1) for i in range(self.width))
+
 
 def _table(*forms: RotationForm) -> dict[str, RotationForm]:
     return {f.name: f for f in forms}
@@ -149,8 +154,7 @@ class Representation:
 
     def angle_columns(self) -> NDArray[np.bool_]:
         """Which of the ``width`` numbers are angles (in the clip's units)."""
-        a = self.form.angles
-        return np.array([a == "all" or (a == "last" and i == self.width - 1) for i in range(self.width)])
+        return np.array(self.form.angle_mask)
 
     def convert(self, q: Array, angle_scale: float) -> Array:
         """Quaternions ``(M, 4)`` to principal rows ``(M, width)``, angles in file units

@@ -26,16 +26,22 @@ def quat_input(q: Sequence[float]) -> tuple[list[float], str | None]:
     """A written quaternion (w, x, y, z) made unit length. The length is taken without overflow
     or underflow (``1e200 0 0 0`` and ``1e-200 0 0 0`` are both the identity); only a true zero or
     a non-finite component is refused."""
-    if not all(math.isfinite(c) for c in q):
-        raise ValueError("a quaternion's components must be finite")
-    big = max(abs(c) for c in q)
-    if big == 0:
-        raise ValueError("a zero quaternion has no orientation")
-    scaled = [c / big for c in q]
-    length = math.hypot(*scaled)
-    unit = [c / length for c in scaled]
-    true_length = big * length
-    note = f"quaternion of length {true_length:.6g} renormalised" if abs(true_length - 1) > QUAT_TOLERANCE else None
+    w, x, y, z = q
+    n2 = w * w + x * x + y * y + z * z
+    if 1e-200 < n2 < 1e200:  # the usual case: no overflow or underflow in the squares
+        length = math.sqrt(n2)
+        unit = [w / length, x / length, y / length, z / length]
+    else:
+        if not all(math.isfinite(c) for c in q):
+            raise ValueError("a quaternion's components must be finite")
+        big = max(abs(c) for c in q)
+        if big == 0:
+            raise ValueError("a zero quaternion has no orientation")
+        scaled = [c / big for c in q]
+        length = math.hypot(*scaled)
+        unit = [c / length for c in scaled]
+        length *= big
+    note = f"quaternion of length {length:.6g} renormalised" if abs(length - 1) > QUAT_TOLERANCE else None
     return unit, note
 
 

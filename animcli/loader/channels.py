@@ -378,17 +378,16 @@ def _orientation(
         written = [*N.numbers(node, ctx, fw, 3), N.number(extra["angle"], ctx, f"{kw}.angle")]
     else:
         written = N.numbers(node, ctx, fw, form.width)
-    rep = Representation(form.name, order)
     try:
-        clean, note = rep.check(written)
+        clean, note = form.check(written) if form.check else (written, None)
     except ValueError as exc:
         raise ctx.error(node, fw, str(exc)) from None
     if note:
         warnings.append(ClipWarning(note, ctx.file, *_mark(node), fw))
-    angles = rep.angle_columns()
-    numbers = [x * scale if a else x for x, a in zip(clean, angles, strict=True)]
-    if form.continuity == "sign":
-        info.written_quats.append((index, rep.to_quat(np.array([clean]), 1.0)[0]))
+    numbers = [x * scale if a else x for x, a in zip(clean, form.angle_mask, strict=True)]
+    if form.continuity == "sign":  # as w, x, y, z
+        wxyz = clean if form.name == "quat" else [clean[3], clean[0], clean[1], clean[2]]
+        info.written_quats.append((index, np.array(wxyz)))
     if form.continuity == "euler":
         info.euler_keyed = True
     euler = written if form.ordered and order == channel_order else nan
