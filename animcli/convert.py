@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterable, Iterator
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -28,6 +30,31 @@ def to_quat(form: Representation, rows: Array, scale: float) -> tuple[Array, lis
         if note:
             notes.setdefault(note.split(" ")[0], note)
     return form.to_quat(np.array(checked, dtype=np.float64).reshape(-1, form.width), scale), list(notes.values())
+
+
+def read_rows(lines: Iterable[str], source: str = "<stdin>") -> list[list[float]]:
+    """One orientation per line: numbers separated by spaces or commas; blank lines and lines
+    starting with ``#`` are skipped. ``ClipError`` names the first line that is not numbers."""
+    rows = []
+    for n, line in enumerate(lines, 1):
+        line = line.replace(",", " ").strip()
+        if not line or line.startswith("#"):
+            continue
+        try:
+            rows.append([float(x) for x in line.split()])
+        except ValueError:
+            raise ClipError(f"expected numbers, found {line!r}", file=source, line=n) from None
+    return rows
+
+
+def format_rows(rows: Array, precision: int | None) -> Iterator[str]:
+    """Each row as one line of space-separated numbers (shortest round trip, or ``precision``
+    significant digits; ``-0.0`` as ``0.0``)."""
+    from .number_text import number_formatter
+
+    fmt = number_formatter(precision)
+    for row in rows:
+        yield " ".join(fmt(float(x) + 0.0) for x in row) + "\n"
 
 
 def convert_rows(src: Representation, dst: Representation, rows: list[list[float]],

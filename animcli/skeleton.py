@@ -236,14 +236,3 @@ def _local(joint: Joint, samples: Mapping[str, Array], frames: int, angle_scale:
     r = _rotation(joint.rotate, samples, frames, angle_scale)
     rs = [[_mul(r[i][c], s[c]) for c in range(3)] for i in range(3)]
     return rs, t
-
-
-def joint_columns(clip, skeleton: Skeleton, t: Array) -> list[tuple[str, Array]]:  # type: ignore[no-untyped-def]
-    """``(column, values)`` of each joint's world origin at times ``t``: ``NAME.px``, ``.py`` (``.pz`` in 3D)."""
-    axes = "xyz"[: skeleton.dim]
-    if len(t) == 0:
-        return [(f"{j.name}.p{a}", t) for j in skeleton.joints for a in axes]
-    samples = clip.sample(t, sorted(skeleton.channels_used()))
-    poses = skeleton.poses(samples, len(t), clip.angle_scale)
-    return [(f"{j.name}.p{a}", np.broadcast_to(poses[k].t[i], (len(t),))) for k, j in enumerate(skeleton.joints)
-            for i, a in enumerate(axes)]  # fmt: skip

@@ -8,6 +8,7 @@ checked, so ``interpolate`` and ``render`` agree on every edge (a bad flag is a
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 from decimal import Decimal
 from fractions import Fraction
 
@@ -157,6 +158,11 @@ class TimeGrid:
         if b == self.count and b > a and self.count > 1:
             t[-1] = self.end
         return t
+
+    def blocks(self, size: int = 8192) -> Iterator[Array]:
+        """The times in blocks of ``size`` (the last one shorter), for streaming output."""
+        for a in range(0, self.count, size):
+            yield self.chunk(a, min(a + size, self.count))
 
     def all(self) -> Array:
         return self.chunk(0, self.count)

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 
 import animcli
-from animcli.output.table import write_delimited
+from animcli.formats.delimited import write_delimited
 
 from .harness import Case
 
@@ -39,7 +39,7 @@ def csv_case(rng: np.random.Generator, folder: str) -> Case:
 
 
 def render_case(folder: str) -> Case:
-    from animcli.output.render import write_gif
+    from animcli.formats.gif import write_gif
     from animcli.output.scene import Settings, build_scene
 
     clip = animcli.load(ROOT / "examples" / "arm.yaml")

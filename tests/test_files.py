@@ -36,7 +36,7 @@ def precious(tmp_path):
 
 def failing_write(exc: BaseException):
     calls = {"n": 0}
-    real = __import__("animcli.output.table", fromlist=["formatted_blocks"]).formatted_blocks
+    real = __import__("animcli.number_text", fromlist=["formatted_blocks"]).formatted_blocks
 
     def blocks(*args, **kwargs):
         for text in real(*args, **kwargs):
@@ -57,7 +57,7 @@ def failing_write(exc: BaseException):
     ],
 )
 def test_failure_mid_write_keeps_the_old_file(monkeypatch, capsys, precious, exc, words):
-    monkeypatch.setattr("animcli.output.table.formatted_blocks", failing_write(exc))
+    monkeypatch.setattr("animcli.formats.delimited.formatted_blocks", failing_write(exc))
     code = run("interpolate", str(EXAMPLE), "--fps", "3000", "-o", str(precious))
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 1

@@ -13,15 +13,11 @@ from typing import IO, Any, TypeVar
 import click
 
 from ..clip import Clip
-from ..errors import AnimcliError, ClipWarning, UsageError
+from ..errors import AnimcliError, ClipWarning, UsageError, suggestion
 from ..output.atomic import atomic_file, same_file
 
 F = TypeVar("F", bound=Callable[..., Any])
 PROG = "animcli"
-
-
-class Failure(AnimcliError):
-    """A failed job (exit 1) with a one-line message."""
 
 
 def error_line(message: str) -> None:
@@ -82,13 +78,22 @@ def _quiet_stdout() -> None:
 
 
 def read_clip(path: str) -> Clip:
-    """Load a clip from a path or ``-`` (standard input); print its loader warnings? No — callers decide."""
-    from .. import loader
+    """Any readable source (a path, or ``-`` for standard input, told by its content) as a clip."""
+    from ..formats import read_clip as read
 
-    if path == "-":
-        data = sys.stdin.buffer.read()
-        return loader.loads(data, source="<stdin>")
-    return loader.load(path)
+    return read(path)
+
+
+def pick_channels(available: list[str], text: str | None) -> list[str]:
+    """The channels ``--channels A,B`` names, in the clip's order (all when ``text`` is empty)."""
+    if not text:
+        return available
+    wanted = [c.strip() for c in text.split(",") if c.strip()]
+    for c in wanted:
+        if c not in available:
+            raise click.BadParameter(f"no channel {c!r}{suggestion(c, available)}; the clip has "
+                                     f"{', '.join(available)}", param_hint="--channels")  # fmt: skip
+    return [c for c in available if c in wanted]
 
 
 def check_output_target(output: str | None, inputs: list[str]) -> None:
@@ -112,28 +117,16 @@ def text_output(output: str | None) -> Iterator[IO[str]]:
         yield fh
 
 
-def parse_csv_floats(text: str, option: str) -> list[float]:
-    try:
-        values = [float(x) for x in text.split(",") if x.strip()]
-    except ValueError:
-        raise click.BadParameter(f"expected numbers separated by commas, found {text!r}", param_hint=option) from None
-    if not values:
-        raise click.BadParameter("expected at least one number", param_hint=option)
-    return values
+def progress_bar() -> Callable[[int, int], None] | None:
+    """A progress bar on standard error for people (a terminal), none for pipelines."""
+    if not sys.stderr.isatty():
+        return None
 
+    def show(done: int, total: int) -> None:
+        width = 30
+        filled = width * done // total
+        end = "\n" if done == total else ""
+        sys.stderr.write(f"\ranimcli: rendering [{'#' * filled}{'.' * (width - filled)}] {done}/{total}{end}")
+        sys.stderr.flush()
 
-def time_range_options(noun: str) -> Callable[[F], F]:
-    """``--start`` and ``--end``, shared by the commands that sample time."""
-
-    def decorate(fn: F) -> F:
-        fn = click.option("--end", type=float, metavar="T", help=f"Last {noun} time (default: the clip's end).")(fn)
-        return click.option("--start", type=float, metavar="T", help=f"First {noun} time (default: the clip's start).")(
-            fn
-        )
-
-    return decorate
-
-
-def max_option(name: str, default: int, help_text: str) -> Callable[[F], F]:
-    """A ``--max-...`` limit on how much output a command may produce."""
-    return click.option(name, type=click.IntRange(1), default=default, show_default=True, metavar="N", help=help_text)
+    return show

@@ -16,7 +16,7 @@ from numpy.typing import NDArray
 
 from ..curves.rotation_modes import ROTATION_MODE_TABLE
 from ..curves.scalar_modes import SCALAR_MODE_TABLE
-from ..errors import ClipError
+from ..errors import ClipError, UsageError
 from .atomic import atomic_file
 from .plot_data import PlotData
 
@@ -46,10 +46,10 @@ class PlotResult:
 
 
 def plot_format(path: str) -> str:
-    """The output format from the extension; ``ValueError`` for any other."""
+    """The output format from the extension; ``UsageError`` for any other."""
     ext = os.path.splitext(path)[1].lower().lstrip(".")
     if ext not in FORMATS:
-        raise ValueError(f"cannot tell the plot format from {path!r}: use .png, .svg or .pdf")
+        raise UsageError(f"cannot tell the plot format from {path!r}: use .png, .svg or .pdf")
     return ext
 
 

@@ -3,6 +3,8 @@ from a sample table. Drawing is ``plot.py``'s job; this module never imports mat
 
 from __future__ import annotations
 
+import os
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -13,7 +15,7 @@ from ..clip import Clip
 from ..curves.rotation import RotationChannel
 from ..curves.rotation_modes import ROTATION_MODES
 from ..curves.scalar import SCALAR_MODES, ScalarChannel
-from ..errors import ClipError
+from ..errors import ClipError, UsageError, suggestion
 from .table import Representation, RotationColumns
 
 Array = NDArray[np.float64]
@@ -195,10 +197,32 @@ def _variants(
 
 
 def check_compare_modes(modes: list[str]) -> None:
-    """``ValueError`` for a name that is no scalar or rotation mode."""
+    """``UsageError`` for a name that is no scalar or rotation mode."""
     for m in modes:
         if m not in ROTATION_MODES and m not in SCALAR_MODES:
-            raise ValueError(f"unknown mode {m!r} in --compare")
+            raise UsageError(f"unknown mode {m!r} in --compare{suggestion(m, (*ROTATION_MODES, *SCALAR_MODES))}")
+
+
+def plot_source(source: str, pick: Callable[[list[str]], list[str]], rep: Representation, velocity: bool = False,
+                sphere: bool = False, compare: list[str] | None = None) -> PlotData:  # fmt: skip
+    """What to plot from ``source`` (a path or ``-``): a sample table as ``interpolate`` writes it
+    (told by its suffix or its ``t`` header), else any readable clip. ``pick`` chooses the
+    channels from the names the source has."""
+    from ..formats import read_bytes, read_clip_bytes
+    from .samples_table import looks_like_table, parse_table
+
+    if compare:
+        check_compare_modes(compare)
+    raw, name = read_bytes(source)
+    text = raw.decode("utf-8-sig", errors="replace")
+    if name.lower().endswith((".csv", ".tsv")) or looks_like_table(text):
+        if velocity or sphere or compare:
+            raise UsageError("--velocity, --sphere and --compare need a clip, not a sample table")
+        header, table = parse_table(text, name)
+        names = pick(table_channels(header))
+        return from_table(os.path.splitext(os.path.basename(name))[0], header, table, names, source=name)
+    clip = read_clip_bytes(raw, name)
+    return from_clip(clip, pick(list(clip.channels)), rep, velocity, sphere, compare)
 
 
 # --- from a sample table ------------------------------------------------------------------

@@ -75,6 +75,13 @@ class Scene:
     project: Any = None  # world points (..., 3) -> pixels (..., 2)
 
 
+def renderable(clip: Clip) -> Clip:
+    """``clip`` if it has something to draw (a skeleton or rotation channels); ``ClipError`` else."""
+    if clip.skeleton is None and not any(c.kind == "rotation" for c in clip.channels.values()):
+        raise ClipError("nothing to render: the clip has no skeleton and no rotation channels", file=clip.source)
+    return clip
+
+
 def orientation_skeleton(clip: Clip) -> Skeleton:
     """One box with distinctly coloured faces per rotation channel, side by side and labelled."""
     joints = []

@@ -1,15 +1,15 @@
-"""Sample tables: the columns of SPEC §2 and their CSV, TSV and JSON forms.
+"""Sample tables: the columns of SPEC §2, built block by block.
 
-Numbers are written in the shortest form that reads back to the same float (Python's
-``repr``), or with ``precision`` significant digits. Tables are built and written in chunks,
-so a long table streams to a pipe and never sits whole in memory.
+A :class:`TableSpec` names the columns (``t``, then each channel's, the joints' and the
+derivatives') and yields the table in blocks of rows, so a long table streams to a pipe and
+never sits whole in memory. Writing the blocks as CSV, TSV or JSON is the job of the table
+writers in ``animcli.formats``.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
-from typing import IO
 
 import numpy as np
 from numpy.typing import NDArray
@@ -17,9 +17,10 @@ from numpy.typing import NDArray
 from .. import rotations as rot
 from ..clip import Clip
 from ..curves.rotation import RotationChannel
+from ..errors import ClipError
 from ..rotation_forms import Representation
+from ..skeleton import Skeleton
 from .angle_columns import axis_angle_columns, continuous_rotvecs, continuous_triples
-from .formatting import formatted_blocks, number_formatter, times_distinct
 
 Array = NDArray[np.float64]
 CHUNK = 65536
@@ -83,15 +84,36 @@ class RotationColumns:
         return angles
 
 
+def joint_columns(clip: Clip, skeleton: Skeleton, t: Array) -> list[tuple[str, Array]]:
+    """``(column, values)`` of each joint's world origin at times ``t``: ``NAME.px``, ``.py``
+    (``.pz`` in 3D), in skeleton order."""
+    axes = "xyz"[: skeleton.dim]
+    if len(t) == 0:
+        return [(f"{j.name}.p{a}", t) for j in skeleton.joints for a in axes]
+    samples = clip.sample(t, sorted(skeleton.channels_used()))
+    poses = skeleton.poses(samples, len(t), clip.angle_scale)
+    return [(f"{j.name}.p{a}", np.broadcast_to(poses[k].t[i], (len(t),))) for k, j in enumerate(skeleton.joints)
+            for i, a in enumerate(axes)]  # fmt: skip
+
+
 @dataclass
 class TableSpec:
-    """What goes into a table: the channels (in file order), the representation and extras."""
+    """What goes into a table: the channels (in file order), the representation, the joints'
+    world origins (``joints``) and the derivatives."""
 
     clip: Clip
     names: list[str]
     rep: Representation
     derivative: bool = False
-    extra: Callable[[Array], list[tuple[str, Array]]] | None = None
+    joints: bool = False
+
+    def __post_init__(self) -> None:
+        self.extra: Callable[[Array], list[tuple[str, Array]]] | None = None
+        if self.joints:
+            skeleton = self.clip.skeleton
+            if skeleton is None:
+                raise ClipError("--joints needs a skeleton, and this clip has none", file=self.clip.source)
+            self.extra = lambda t: joint_columns(self.clip, skeleton, t)
 
     def header(self) -> list[str]:
         cols = ["t"]
@@ -134,28 +156,3 @@ class TableSpec:
                 d = self.clip.derivative(t, self.names)
                 blocks += [d[name].reshape(len(t), -1) for name in self.names]
             yield np.concatenate(blocks, axis=1) if blocks else np.zeros((len(t), 0))
-
-
-def write_delimited(fh: IO[str], header: list[str], blocks: Iterable[Array], sep: str, precision: int | None,
-                    expected_rows: int = 0) -> None:  # fmt: skip
-    """CSV (``sep=","``) or TSV rows, written block by block (each block flushed, for pipes)."""
-    fh.write(sep.join(header) + "\n")
-    for text in formatted_blocks(blocks, sep, precision, expected_rows):
-        fh.write(text)
-        fh.flush()
-
-
-def write_json(fh: IO[str], header: list[str], blocks: Iterable[Array], precision: int | None) -> None:
-    """One object with an array per column; non-finite numbers (an infinite slope) as null."""
-    import json
-
-    fmt = number_formatter(precision)
-    data = [b for b in blocks if len(b)]
-    table = np.concatenate(data) if data else np.zeros((0, len(header)))
-    parts = []
-    keep_t = precision is None or times_distinct(table[:, 0], precision) if len(header) else True
-    for j, (name, col) in enumerate(zip(header, (table.T + 0.0).tolist(), strict=True)):
-        f = fmt if j or keep_t else float.__repr__  # the time column tells the samples apart
-        items = ",".join(f(x) if np.isfinite(x) else "null" for x in col)
-        parts.append(f"{json.dumps(name)}:[{items}]")
-    fh.write("{" + ",".join(parts) + "}\n")

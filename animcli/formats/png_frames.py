@@ -15,7 +15,7 @@ import shutil
 import tempfile
 from collections.abc import Callable, Iterable
 
-from .atomic import OutputError
+from ..errors import OutputError
 
 FRAME_PATTERN = "frame_*.png"
 
@@ -94,3 +94,11 @@ def write_frames_folder(folder: str, frames: Iterable[object], count: int,
         raise OutputError(f"{folder}: cannot write: {exc.strerror or exc}") from None
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
+
+
+def write(scene: object, folder: str, fps: float, progress: Callable[[int, int], None] | None = None) -> None:
+    """The animation writer: ``frame_00000.png``, ... of ``scene`` in ``folder`` (``fps`` is not
+    stored in PNG files)."""
+    from ..output.render import frames
+
+    write_frames_folder(folder, frames(scene), scene.frames, progress)  # type: ignore[arg-type, attr-defined]

@@ -1,0 +1,164 @@
+"""Files in and out: readers and writers in two registries, keyed by name and file suffix.
+
+A **reader** turns the bytes of a file (or standard input, recognised by its content) into a
+:class:`~animcli.clip.Clip`; every command takes any readable source as ``CLIP``. A **writer**
+puts out a sample table (``kind="table"``: csv, tsv, json) or an animation (``kind="animation"``:
+gif, png frames). Implementations live in their own modules and are imported only when used, so
+a command pays for no format it does not touch. A new format is one module plus one entry here.
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+import sys
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+from ..errors import ClipError, UsageError
+
+if TYPE_CHECKING:
+    from ..clip import Clip
+
+
+def _load(target: str) -> Callable[..., Any]:
+    module, _, name = target.partition(":")
+    return getattr(importlib.import_module(module), name)  # type: ignore[no-any-return]
+
+
+@dataclass(frozen=True)
+class Reader:
+    """``read(data: bytes, source: str) -> Clip`` at ``target`` ("module:function"); ``sniff(data)``
+    tells it by content (for ``-`` and unknown suffixes)."""
+
+    name: str
+    suffixes: tuple[str, ...]
+    help: str
+    target: str
+    sniff: Callable[[bytes], bool]
+
+    def read(self, data: bytes, source: str) -> Clip:
+        return _load(self.target)(data, source)  # type: ignore[no-any-return]
+
+
+@dataclass(frozen=True)
+class Writer:
+    """``kind`` is ``table`` (``write(fh, header, blocks, precision, rows)`` into a text stream) or
+    ``animation`` (``write(scene, path, fps, progress)``); ``folder`` writers take a folder path."""
+
+    name: str
+    suffixes: tuple[str, ...]
+    kind: str
+    help: str
+    target: str
+    folder: bool = False
+    rate_rule: str = ""  # "module:function" (rate, from_flag) -> (playable rate, warning or None)
+
+    def write(self, *args: Any, **kwargs: Any) -> Any:
+        return _load(self.target)(*args, **kwargs)
+
+    def playable_rate(self, rate: float, from_flag: bool) -> tuple[float, str | None]:
+        """The frame rate this format can play (animation writers), and a warning if it differs."""
+        return _load(self.rate_rule)(rate, from_flag) if self.rate_rule else (rate, None)  # type: ignore[no-any-return]
+
+
+def _is_text(data: bytes) -> bool:
+    return b"\x00" not in data[:4096]
+
+
+READERS: dict[str, Reader] = {
+    r.name: r
+    for r in (
+        Reader("yaml", (".yaml", ".yml"), "animcli clip, YAML format 1 (JSON is YAML too)",
+               "animcli.loader:loads", _is_text),
+    )
+}  # fmt: skip
+
+WRITERS: dict[str, Writer] = {
+    w.name: w
+    for w in (
+        Writer("csv", (".csv",), "table", "comma-separated samples, a header row first",
+               "animcli.formats.delimited:write_csv"),
+        Writer("tsv", (".tsv", ".tab"), "table", "tab-separated samples (gnuplot, spreadsheets)",
+               "animcli.formats.delimited:write_tsv"),
+        Writer("json", (".json",), "table", "one object with an array per column", "animcli.formats.json_table:write"),
+        Writer("gif", (".gif",), "animation", "animated GIF, looping", "animcli.formats.gif:write",
+               rate_rule="animcli.formats.gif:playable_rate"),
+        Writer("png", ("/",), "animation", "a folder of frame_00000.png, ...", "animcli.formats.png_frames:write",
+               folder=True),
+    )
+}  # fmt: skip
+
+
+def writers(kind: str) -> list[Writer]:
+    """The writers of ``kind`` (``table`` or ``animation``), in registry order."""
+    return [w for w in WRITERS.values() if w.kind == kind]
+
+
+def writer_for(path: str | None, kind: str, name: str | None = None) -> Writer:
+    """The writer named ``name``, else the one whose suffix ``path`` has (a folder for a path
+    ending in ``/`` or naming an existing folder), else the first of ``kind``; ``UsageError`` when
+    nothing fits."""
+    choices = writers(kind)
+    if name is not None:
+        for w in choices:
+            if w.name == name:
+                return w
+        raise UsageError(f"unknown format {name!r}; expected one of {', '.join(w.name for w in choices)}")
+    if path in (None, "-"):
+        return choices[0]
+    assert path is not None
+    if path.endswith(("/", os.sep)) or os.path.isdir(path):
+        for w in choices:
+            if w.folder:
+                return w
+    low = path.lower()
+    for w in choices:
+        if not w.folder and low.endswith(w.suffixes):
+            return w
+    if kind == "table":
+        return choices[0]
+    names = ", ".join(f"{w.suffixes[0]} ({w.name})" if not w.folder else "a folder ending in / (png frames)"
+                      for w in choices)  # fmt: skip
+    raise UsageError(f"cannot tell the output format of {path!r}; name {names}")
+
+
+def reader_for(name: str, data: bytes) -> Reader:
+    """The reader for a file ``name`` by its suffix, else by its content."""
+    low = name.lower()
+    for r in READERS.values():
+        if low.endswith(r.suffixes):
+            return r
+    for r in READERS.values():
+        if r.sniff(data):
+            return r
+    raise ClipError(f"not a file animcli can read (expected {', '.join(READERS)})", file=name)
+
+
+MAX_BYTES = 64 * 1024 * 1024
+
+
+def read_bytes(path: str) -> tuple[bytes, str]:
+    """The bytes of ``path`` (``-``: standard input) and the name to report it by."""
+    if path == "-":
+        return sys.stdin.buffer.read(MAX_BYTES + 1), "<stdin>"
+    try:
+        with open(path, "rb") as fh:
+            return fh.read(MAX_BYTES + 1), path
+    except FileNotFoundError:
+        raise ClipError("no such file", file=path) from None
+    except IsADirectoryError:
+        raise ClipError("is a folder, not a clip file", file=path) from None
+    except OSError as exc:
+        raise ClipError(f"cannot read: {exc.strerror or exc}", file=path) from None
+
+
+def read_clip(path: str) -> Clip:
+    """Any readable source (a path, or ``-`` for standard input) as a clip."""
+    data, name = read_bytes(path)
+    return read_clip_bytes(data, name)
+
+
+def read_clip_bytes(data: bytes, name: str) -> Clip:
+    return reader_for(name, data).read(data, name)
