@@ -14,11 +14,6 @@ from .rotation_forms import Representation
 Array = NDArray[np.float64]
 
 
-def parse_form(text: str) -> Representation:
-    """A form name as in ``--rotations`` (``ValueError`` when unknown)."""
-    return Representation.parse(text)
-
-
 def to_quat(form: Representation, rows: Array, scale: float) -> tuple[Array, list[str]]:
     """Quaternions ``(M, 4)`` from rows ``(M, width)`` (angles in units of ``scale`` radians),
     each checked by the form's input rule; notes about renormalising or projecting."""

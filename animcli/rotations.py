@@ -259,8 +259,9 @@ def axis_angle_from_quat(q: ArrayLike, degrees: bool = False) -> tuple[Array, Ar
     return axis, (np.rad2deg(angle) if degrees else angle)
 
 
-def quat_log(q: ArrayLike) -> Array:
-    """Half rotation vectors ``(..., 3)`` of unit quaternions, **without** choosing a sign.
+def half_rotvec_from_quat(q: ArrayLike) -> Array:
+    """Half rotation vectors ``(..., 3)`` (the quaternion logarithm's vector part, radians) of
+    unit quaternions ``(..., 4)`` w, x, y, z, **without** choosing a sign.
 
     ``q = (cos φ, û sin φ)`` gives ``û φ`` with ``φ = atan2(|xyz|, w) ∈ [0, π]``; for ``w < 0``
     this is the long way round, as numpy-quaternion's ``np.log``.
@@ -273,8 +274,9 @@ def quat_log(q: ArrayLike) -> Array:
     return q[..., 1:] * scale[..., None]
 
 
-def quat_exp(h: ArrayLike) -> Array:
-    """Unit quaternions ``(..., 4)`` from half rotation vectors ``(..., 3)``: ``exp((0, h))``."""
+def quat_from_half_rotvec(h: ArrayLike) -> Array:
+    """Unit quaternions ``(..., 4)`` w, x, y, z from half rotation vectors ``(..., 3)``
+    (radians): the quaternion exponential ``exp((0, h))``."""
     return quat_from_rotvec(2.0 * _f(h))
 
 
@@ -418,8 +420,9 @@ def great_arc(q0: Array, q1: Array) -> tuple[Array, Array]:
 # --- angular velocity helpers ----------------------------------------------------------------
 
 
-def _jacobian_coefficients(theta: Array) -> tuple[Array, Array]:
-    """``(1 - cos θ)/θ²`` and ``(θ - sin θ)/θ³``, with series near 0."""
+def jacobian_coefficients(theta: Array) -> tuple[Array, Array]:
+    """``(1 - cos θ)/θ²`` and ``(θ - sin θ)/θ³`` of the left/right Jacobians of the exponential
+    map, with their series below θ = 1e-4 (radians)."""
     small = theta < 1e-4
     th = np.where(small, 1.0, theta)
     a = np.where(small, 0.5 - theta**2 / 24, (1 - np.cos(th)) / th**2)
@@ -433,18 +436,32 @@ def left_jacobian_apply(v: ArrayLike, x: ArrayLike) -> Array:
     ``J_l(v) = I + (1 - cos θ)/θ² [v]× + (θ - sin θ)/θ³ [v]×²`` with ``θ = |v|``; shapes ``(..., 3)``.
     """
     v, x = _f(v), _f(x)
-    a, b = _jacobian_coefficients(np.linalg.norm(v, axis=-1))
+    a, b = jacobian_coefficients(np.linalg.norm(v, axis=-1))
     vx = np.cross(v, x)
     return x + a[..., None] * vx + b[..., None] * np.cross(v, vx)
+
+
+def jacobian_inverse_coefficient(theta: Array) -> Array:
+    """``(1 - (θ/2) cot(θ/2))/θ²`` of the inverse Jacobians, with its series below θ = 1e-4."""
+    small = theta < 1e-4
+    th = np.where(small, 1.0, theta)
+    return np.where(small, 1 / 12 + theta**2 / 720, (1 - 0.5 * th / np.tan(0.5 * th)) / th**2)
+
+
+def cos_sin_of_double(half: ArrayLike) -> tuple[Array, Array]:
+    """``cos a`` and ``sin a`` from ``half = a/2`` with one tangent: ``x = tan(a/2)``,
+    ``cos a = (1 - x²)/(1 + x²)``, ``sin a = 2x/(1 + x²)`` (exact to rounding for |a| < π, and a
+    tangent costs a fraction of a sine and a cosine)."""
+    x = np.tan(_f(half))
+    x2 = x * x
+    inv = 1.0 / (1.0 + x2)
+    return (1.0 - x2) * inv, 2.0 * x * inv
 
 
 def left_jacobian_inverse_apply(v: ArrayLike, w: ArrayLike) -> Array:
     """``J_l(v)⁻¹ w``: the rate of the rotation vector ``v`` whose rotation turns at ``w`` (world)."""
     v, w = _f(v), _f(w)
-    theta = np.linalg.norm(v, axis=-1)
-    small = theta < 1e-4
-    th = np.where(small, 1.0, theta)
-    c = np.where(small, 1 / 12 + theta**2 / 720, (1 - 0.5 * th / np.tan(0.5 * th)) / th**2)
+    c = jacobian_inverse_coefficient(np.linalg.norm(v, axis=-1))
     vw = np.cross(v, w)
     return w - 0.5 * vw + c[..., None] * np.cross(v, vw)
 

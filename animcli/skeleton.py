@@ -187,11 +187,7 @@ def _scalar(v: Value, samples: Mapping[str, Array], frames: int) -> Array:
 
 
 def _about_z(angle: Array) -> list[list[Entry]]:
-    # cos and sin from one tangent of the half angle (a fraction of the cost of both)
-    x = np.tan(0.5 * angle)
-    x2 = x * x
-    inv = 1.0 / (1.0 + x2)
-    c, s = (1.0 - x2) * inv, 2.0 * x * inv
+    c, s = rot.cos_sin_of_double(0.5 * angle)
     return [[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]
 
 

@@ -39,7 +39,7 @@ def csv_case(rng: np.random.Generator, folder: str) -> Case:
 
 
 def render_case(folder: str) -> Case:
-    from animcli.formats.gif import write_gif
+    from animcli.formats.gif import write as write_gif
     from animcli.output.scene import Settings, build_scene
 
     clip = animcli.load(ROOT / "examples" / "arm.yaml")

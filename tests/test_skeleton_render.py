@@ -138,7 +138,7 @@ def test_render_pixels_lie_where_fk_puts_the_joints(tmp_path):
     clip = animcli.load(EXAMPLES / "arm.yaml")
     times = np.linspace(clip.start, clip.end, 21)
     scene = build_scene(clip, times, Settings.from_clip(clip, size=(240, 240)))
-    from animcli.formats.gif import write_gif
+    from animcli.formats.gif import write as write_gif
 
     out = tmp_path / "a.gif"
     write_gif(scene, str(out), 2.0)
@@ -208,7 +208,7 @@ def test_perspective_camera_and_view_bounds(tmp_path):
     clip = animcli.loads(text)
     times = np.linspace(0, 6, 7)
     scene = build_scene(clip, times, Settings.from_clip(clip))
-    from animcli.formats.gif import write_gif
+    from animcli.formats.gif import write as write_gif
 
     write_gif(scene, str(tmp_path / "p.gif"), 1.0)
     poses = clip.skeleton.poses(clip.sample(times), len(times), clip.angle_scale)

@@ -9,15 +9,20 @@ import numpy as np
 
 from .. import __version__
 from ..formats import READERS, writers
-from ..rotation_forms import Representation
+from ..curves.rotation_modes import ROTATION_MODE_TABLE
+from ..curves.scalar_modes import SCALAR_MODE_TABLE
+from ..rotation_forms import FORM_NAMES, ROTATION_FORM_TABLE, Representation
 from .common import check_output_target, handles_errors, pick_channels, progress_bar, read_clip, text_output, warn
 from .options import NumberList, channels_option, max_option, rotations_option, size_option, time_range_options
 
 MAX_GRID = 10_000_000
 MAX_FRAMES = 20_000
-READABLE = ", ".join(f"{r.name} ({', '.join(r.suffixes)})" for r in READERS.values())
+READABLE = ", ".join(f"{r.name} ({', '.join(r.suffixes)}: {r.help})" for r in READERS.values())
 TABLES = [w.name for w in writers("table")]
-ANIMATIONS = ", ".join(f"{w.name} ({'DIR/' if w.folder else w.suffixes[0]})" for w in writers("animation"))
+TABLE_HELP = "; ".join(f"{w.name}: {w.help}" for w in writers("table"))
+ANIMATIONS = "; ".join(f"{w.name} ({'DIR/' if w.folder else w.suffixes[0]}): {w.help}" for w in writers("animation"))
+FORMS = "; ".join(f"{n}: {f.help}" for n, f in zip(FORM_NAMES, ROTATION_FORM_TABLE.values(), strict=True))
+MODES = f"Scalar modes: {', '.join(SCALAR_MODE_TABLE)}. Rotation modes: {', '.join(ROTATION_MODE_TABLE)}."
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"], "max_content_width": 100},
@@ -40,7 +45,8 @@ def cli() -> None:
     """
 
 
-@cli.command(epilog=f"Table formats: {', '.join(TABLES)} (from --format, else the -o suffix, else csv).")
+@cli.command(epilog=f"Table formats (from --format, else the -o suffix, else csv): {TABLE_HELP}. "
+             f"Rotation forms (REP): {FORMS}.")  # fmt: skip
 @click.argument("clip", metavar="CLIP")
 @click.option("-o", "--output", metavar="OUT", help="Write here (atomically) instead of standard output.")
 @click.option("--fps", type=float, help="Samples per second (default: the clip's fps).")
@@ -114,7 +120,7 @@ def check(clip: str) -> None:
         warn(w)
 
 
-@cli.command(context_settings={"ignore_unknown_options": True})
+@cli.command(context_settings={"ignore_unknown_options": True}, epilog=f"Forms: {FORMS}.")
 @click.argument("source", metavar="FROM", type=click.UNPROCESSED)
 @click.argument("target", metavar="TO", type=click.UNPROCESSED)
 @click.argument("values", nargs=-1, type=float)
@@ -150,7 +156,7 @@ def convert(source: str, target: str, values: tuple[float, ...], radians: bool, 
     sys.stdout.writelines(format_rows(out, precision))
 
 
-@cli.command()
+@cli.command(epilog=MODES)
 @click.argument("source", metavar="CLIP|SAMPLES.csv|-")
 @click.option("-o", "--output", required=True, metavar="OUT.{png,svg,pdf}",
               help="The picture (format from the extension).")  # fmt: skip
@@ -175,7 +181,7 @@ def plot(source: str, output: str, channels: str | None, rep: Representation, co
     Each channel gets a panel; key markers show the mode of the segment leaving each key and
     the extrapolated part of a curve is dashed. --compare shows why slerp beats lerp (constant
     speed) and why squad and spline beat slerp (no jumps in angular velocity at the keys).
-    MODE is any scalar or rotation mode (see docs/format.md).
+    MODE is any scalar or rotation mode (listed below; see docs/format.md).
     """
     from ..output.plot import draw, plot_format
     from ..output.plot_data import plot_source

@@ -136,7 +136,7 @@ class RotationChannel(KeyframeCurve):
             out += k[:, None] * (TWO_PI * np.round((e[-1] - e[0]) / TWO_PI))
         if self.extrapolate == "cycle-offset" and np.any(k != 0):
             turn = rot.quat_multiply(self.quats[-1], rot.quat_conjugate(self.quats[0]))
-            power = rot.quat_from_rotvec(k[:, None] * 2.0 * rot.quat_log(turn))
+            power = rot.quat_from_rotvec(k[:, None] * 2.0 * rot.half_rotvec_from_quat(turn))
             out = rot.quat_rotate(power, out) if order == RATE else rot.quat_multiply(power, out)
         return out
 

@@ -28,16 +28,6 @@ def _col(u: Array) -> Array:
     return u[:, None]
 
 
-def cos_sin(half: Array) -> tuple[Array, Array]:
-    """``cos a`` and ``sin a`` from ``half = a/2 ∈ [0, π/2]`` with one tangent:
-    ``x = tan(a/2)``, ``cos a = (1 - x²)/(1 + x²)``, ``sin a = 2x/(1 + x²)`` (exact to rounding,
-    and a tangent costs a fraction of a sine and a cosine)."""
-    x = np.tan(half)
-    x2 = x * x
-    inv = 1.0 / (1.0 + x2)
-    return (1.0 - x2) * inv, 2.0 * x * inv
-
-
 def blend(p: Array, s: Array, h: Array) -> Array:
     """Great-arc blend of unit quaternions ``p`` to ``s`` (``(M, 4)``) by ``h (M,)``, along the arc
     the two quaternions span as they are (no sign flip, so the result moves continuously as
@@ -51,7 +41,7 @@ def blend(p: Array, s: Array, h: Array) -> Array:
         w = np.where((tiny & (d < 0))[:, None], perp, w)
         n = np.where(tiny & (d < 0), 1.0, n)
     phi = np.arctan2(n, d)
-    cos, sin = cos_sin(0.5 * h * phi)
+    cos, sin = rot.cos_sin_of_double(0.5 * h * phi)
     scale = np.where(n < 1e-300, 0.0, sin / np.where(n < 1e-300, 1.0, n))
     out = p * cos[:, None]
     out += w * scale[:, None]
@@ -93,10 +83,10 @@ class Arcs:
         self.q0 = q0
         self.theta, self.perp = rot.great_arc(q0, q1)
         self.half_theta = 0.5 * self.theta
-        self.omega = 2.0 * rot.quat_log(rot.quat_multiply(q1, rot.quat_conjugate(q0)))
+        self.omega = 2.0 * rot.half_rotvec_from_quat(rot.quat_multiply(q1, rot.quat_conjugate(q0)))
 
     def value(self, seg: Segments, u: Array) -> Array:
-        cos, sin = cos_sin(u * seg.take(self.half_theta))
+        cos, sin = rot.cos_sin_of_double(u * seg.take(self.half_theta))
         out = seg.take(self.q0)
         out *= cos[:, None]
         out += sin[:, None] * seg.take(self.perp)
@@ -253,13 +243,13 @@ class Squad(Mode):
         super().__init__(times, quats, order, euler_keys)
         q = quats
         dt = np.diff(times)[:, None]
-        logs = rot.quat_log(rot.quat_multiply(rot.quat_conjugate(q[:-1]), q[1:]))  # (K-1, 3)
+        logs = rot.half_rotvec_from_quat(rot.quat_multiply(rot.quat_conjugate(q[:-1]), q[1:]))  # (K-1, 3)
         rates = np.empty((len(q), 3))
         rates[0] = logs[0] / dt[0]
         rates[-1] = logs[-1] / dt[-1]
         rates[1:-1] = (logs[:-1] + logs[1:]) / (dt[:-1] + dt[1:])
-        self.a = rot.quat_multiply(q[:-1], rot.quat_exp(0.5 * (dt * rates[:-1] - logs)))
-        self.b = rot.quat_multiply(q[1:], rot.quat_exp(0.5 * (logs - dt * rates[1:])))
+        self.a = rot.quat_multiply(q[:-1], rot.quat_from_half_rotvec(0.5 * (dt * rates[:-1] - logs)))
+        self.b = rot.quat_multiply(q[1:], rot.quat_from_half_rotvec(0.5 * (logs - dt * rates[1:])))
         self.outer = Arcs(q[:-1], q[1:])
         self.inner = Arcs(self.a, self.b)
 
@@ -277,7 +267,7 @@ class Squad(Mode):
         h = 2 * u * (1 - u)
         h_dot = 2 - 4 * u
         rel = rot.quat_multiply(s, rot.quat_conjugate(p))
-        e = 2.0 * rot.quat_log(rel)
+        e = 2.0 * rot.half_rotvec_from_quat(rel)
         w_e = w_s - rot.quat_rotate(rel, w_p)
         e_dot = rot.left_jacobian_inverse_apply(e, w_e)
         d = rot.quat_from_rotvec(_col(h) * e)
@@ -292,7 +282,7 @@ class Spline(Mode):
         super().__init__(times, quats, order, euler_keys)
         self.dt = np.diff(times)
         rel = rot.quat_multiply(rot.quat_conjugate(quats[:-1]), quats[1:])
-        self.coef = spline_coefficients(self.dt, 2.0 * rot.quat_log(rel))
+        self.coef = spline_coefficients(self.dt, 2.0 * rot.half_rotvec_from_quat(rel))
         self.q_columns = [np.ascontiguousarray(quats[:-1, k]) for k in range(4)]
 
     def _r(self, seg: Segments, u: Array) -> Array:
@@ -309,7 +299,7 @@ class Spline(Mode):
         # q_i ⊗ exp(r), written out on separate contiguous components
         r = self._r(seg, u)
         theta = np.sqrt(np.einsum("ij,ij->i", r, r))
-        ew, sin = cos_sin(0.25 * theta)  # cos and sin of θ/2
+        ew, sin = rot.cos_sin_of_double(0.25 * theta)  # cos and sin of θ/2
         small = theta < 1e-4
         k = np.where(small, 0.5 - theta * theta / 48.0, sin / np.where(small, 1.0, theta))
         ex, ey, ez = r[:, 0] * k, r[:, 1] * k, r[:, 2] * k
@@ -358,5 +348,4 @@ ROTATION_MODE_TABLE: dict[str, RotationMode] = _table(
     RotationMode("squad", Squad, "Shoemake's spherical quadrangle: C1 at the keys", "D"),
     RotationMode("spline", Spline, "C2 rotation spline (SciPy's RotationSpline)", "^"),
 )
-MODES: dict[str, type[Mode]] = {name: entry.math for name, entry in ROTATION_MODE_TABLE.items()}
 ROTATION_MODES = tuple(ROTATION_MODE_TABLE)

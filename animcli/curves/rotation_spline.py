@@ -13,6 +13,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
+from .. import rotations as rot
+
 Array = NDArray[np.float64]
 
 MAX_ITER = 10
@@ -30,21 +32,14 @@ def _skew(x: Array) -> Array:
 
 def _rate_to_rotvec_dot(r: Array) -> Array:
     """``J_r(r)⁻¹ (n, 3, 3)``: body angular rate to rotation-vector derivative."""
-    n = np.linalg.norm(r, axis=1)
-    small = n <= 1e-4
-    nn = np.where(small, 1.0, n)
-    k = np.where(small, 1 / 12 + n**2 / 720, (1 - 0.5 * nn / np.tan(0.5 * nn)) / nn**2)
+    k = rot.jacobian_inverse_coefficient(np.linalg.norm(r, axis=1))
     s = _skew(r)
     return np.eye(3) + 0.5 * s + k[:, None, None] * (s @ s)
 
 
 def rotvec_dot_to_rate(r: Array) -> Array:
     """``J_r(r) (n, 3, 3)``: rotation-vector derivative to body angular rate."""
-    n = np.linalg.norm(r, axis=1)
-    small = n <= 1e-4
-    nn = np.where(small, 1.0, n)
-    k1 = np.where(small, 0.5 - n**2 / 24, (1 - np.cos(nn)) / nn**2)
-    k2 = np.where(small, 1 / 6 - n**2 / 120, (nn - np.sin(nn)) / nn**3)
+    k1, k2 = rot.jacobian_coefficients(np.linalg.norm(r, axis=1))
     s = _skew(r)
     return np.eye(3) - k1[:, None, None] * s + k2[:, None, None] * (s @ s)
 

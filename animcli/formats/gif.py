@@ -108,6 +108,3 @@ def write(scene: Scene, path: str, fps: float, progress: Progress | None = None)
     with atomic_file(path, "wb") as fh:
         images[0].save(fh, format="GIF", save_all=True, append_images=images[1:], duration=duration, loop=0,
                        optimize=False, disposal=1)  # fmt: skip
-
-
-write_gif = write  # the name the benchmarks and older code use

@@ -51,7 +51,6 @@ class Ctx:
     """Where the document came from; makes errors that point."""
 
     file: str
-    visited: int = 0
 
     def error(self, node: yaml.Node | None, where: str, message: str) -> ClipError:
         line = col = None

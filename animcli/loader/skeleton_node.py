@@ -41,7 +41,6 @@ class _Reader:
         self.joints: list[Joint] = []
         self.nodes: list[dict[str, yaml.Node]] = []
         self.wheres: list[str] = []
-        self.three_d = False
 
     def channel(self, node: yaml.Node, where: str, kinds: tuple[str, ...], what: str) -> Channel:
         name = N.text(node, self.ctx, where)

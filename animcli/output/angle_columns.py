@@ -6,12 +6,10 @@ shifts of each angle by 2π and the twin triple ``(a+π, π-b, c+π)`` of Tait�
 ``(a+π, -b, c+π)`` of proper Euler orders. Rotation vectors follow Grassia's rule: the first
 sample principal, each next the equivalent vector ``v + 2πk v̂`` nearest the previous one.
 Axis-angle columns are that rotation vector's direction and length. All work is on whole arrays;
-a :class:`ColumnState` carries the last output from one block of samples to the next.
+the caller carries the last output from one block of samples to the next.
 """
 
 from __future__ import annotations
-
-from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
@@ -140,16 +138,6 @@ def _guess_turns(axis: Array, theta: Array, prev: Array) -> Array:
 def _rule_turns(axis: Array, theta: Array, before: Array) -> Array:
     """The ``k`` Grassia's rule picks for each row given the previous output ``before``."""
     return np.round((np.einsum("ij,ij->i", axis, before) - theta) / TWO_PI)
-
-
-@dataclass
-class ColumnState:
-    """The last output of one rotation channel's columns, carried from block to block."""
-
-    quat: Array | None = None
-    angles: Array | None = None
-    rotvec: Array | None = None
-    axis: Array | None = field(default=None)
 
 
 def axis_angle_columns(rotvec: Array, previous_axis: Array | None) -> Array:
