@@ -11,7 +11,8 @@ from .clip import Channel, Clip
 from .curves.rotation import RotationChannel
 from .curves.scalar import ScalarChannel
 from .errors import ClipError, ClipWarning
-from .loader import load, loads
+from .formats import load
+from .loader import loads
 
 __version__ = "0.1.0"
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -16,6 +18,7 @@ if TYPE_CHECKING:
     from .skeleton import Skeleton
 
 Array = NDArray[np.float64]
+NAME_RE = re.compile(r"[A-Za-z_][A-Za-z0-9_-]*\Z")  # channel and joint names: safe as column names
 
 
 @dataclass
@@ -56,6 +59,52 @@ class Clip:
     def angle_scale(self) -> float:
         """Radians per file unit of angle."""
         return float(np.pi / 180.0) if self.units == "degrees" else 1.0
+
+    @classmethod
+    def from_channels(
+        cls,
+        channels: Mapping[str, ScalarChannel | RotationChannel],
+        *,
+        name: str = "",
+        fps: float = 30.0,
+        units: str = "degrees",
+        start: float | None = None,
+        end: float | None = None,
+        skeleton: Skeleton | None = None,
+        render: Mapping[str, Any] | None = None,
+        source: str = "<clip>",
+    ) -> Clip:
+        """A clip built from curves, without YAML (importers, the reducer and large data use it).
+
+        Names follow the clip grammar (letters, digits, ``_``, ``-``; ``t`` is reserved); a
+        :class:`ScalarChannel` with ``(K, D)`` values is a vector channel. ``start``/``end``
+        default to the earliest and latest key. ``ValueError`` for a bad name, an empty
+        mapping, ``fps <= 0`` or unknown ``units``.
+        """
+        if not channels:
+            raise ValueError("a clip needs at least one channel")
+        if not (fps > 0 and np.isfinite(fps)):
+            raise ValueError(f"fps must be a positive number, found {fps}")
+        if units not in ("degrees", "radians"):
+            raise ValueError(f"units must be degrees or radians, found {units!r}")
+        built: dict[str, Channel] = {}
+        for key, curve in channels.items():
+            if not NAME_RE.match(key) or key == "t":
+                raise ValueError(f"bad channel name {key!r}: letters, digits, _ and -, starting with a letter or _; "
+                                 "'t' is reserved")  # fmt: skip
+            if isinstance(curve, RotationChannel):
+                built[key] = Channel(key, "rotation", curve, 4, curve.times, list(curve.modes))
+            elif isinstance(curve, ScalarChannel):
+                kind = "vector" if curve.vector else "scalar"
+                built[key] = Channel(key, kind, curve, curve.values.shape[1], curve.times, list(curve.modes))
+            else:
+                raise ValueError(f"channel {key!r} is a {type(curve).__name__}, not a ScalarChannel or RotationChannel")
+        first = min(float(c.key_times[0]) for c in built.values())
+        last = max(float(c.key_times[-1]) for c in built.values())
+        t0 = first if start is None else float(start)
+        t1 = max(last if end is None else float(end), t0)
+        return cls(built, name=name, fps=float(fps), units=units, start=t0, end=t1, source=source,
+                   skeleton=skeleton, render=dict(render or {}))  # fmt: skip
 
     def sample(self, times: ArrayLike, names: list[str] | None = None) -> dict[str, Array]:
         t = np.asarray(times, dtype=np.float64)

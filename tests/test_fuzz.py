@@ -12,6 +12,7 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, given, seed, settings
 from hypothesis import strategies as st
 
@@ -92,8 +93,9 @@ def test_mutated_clips_fail_cleanly(data, which):
         fh.write(data)
     try:
         animcli.loads(data)
+        loadable = True
     except animcli.ClipError:
-        pass
+        loadable = False
     command, extra = COMMANDS[which]
     out = os.path.join(FOLDER, "out")
     code, stdout, stderr = run(command, path, *[a.format(out=out) for a in extra])
@@ -105,6 +107,8 @@ def test_mutated_clips_fail_cleanly(data, which):
         lines = [ln for ln in stderr.splitlines() if not ln.startswith("animcli: warning:")]
         assert len(lines) == 1 and lines[0].startswith("animcli: error: "), stderr
         assert stdout == "" or command == "check"
+    if not loadable and command != "plot":  # plot may read a mutated clip as a sample table
+        assert code == 1, "a clip the loader refuses is refused by every command"
     assert not [n for n in os.listdir(FOLDER) if n.startswith(".animcli-")]
 
 
@@ -134,7 +138,6 @@ def test_random_bytes_and_non_utf8():
             animcli.loads(data)
         except animcli.ClipError:
             pass
-    try:
+    with pytest.raises(animcli.ClipError) as err:
         animcli.loads(b"channels: {x: {keys: [[0, \xff]]}}")
-    except animcli.ClipError as err:
-        assert "UTF-8" in err.message and err.line == 1
+    assert "UTF-8" in err.value.message and err.value.line == 1

@@ -21,9 +21,15 @@ def test_squad_and_spline_with_repeated_keys():
         ch = RotationChannel(t, q, interp=mode)
         out, w = ch.sample(s), ch.angular_velocity(s)
         assert np.all(np.isfinite(out)) and np.all(np.isfinite(w))
-        # held between the equal keys
-        inside = (s > 1) & (s < 3) if mode not in ("squad", "spline") else (s > 1.5) & (s < 2.5)
-        if mode in ("slerp", "nlerp", "axis-angle", "expmap", "euler", "step"):
+        # they pass through the equal keys exactly
+        assert same_rotation(ch.sample(t[1:4]), q[1:4]) == 0.0
+        inside = (s > 1) & (s < 3)
+        if mode in ("squad", "spline"):
+            # smooth modes swing a little between equal keys (their rates carry on through the
+            # keys), but stay within a few degrees of them: far less than the 57-degree steps beside
+            away = 2 * np.degrees(np.arccos(np.clip(np.abs(out[inside] @ q[1]), 0, 1)))
+            assert 1.0 < away.max() < 10.0
+        else:  # the others hold between equal keys
             assert same_rotation(out[inside], np.broadcast_to(q[1], out[inside].shape)) < 1e-12
 
 

@@ -353,12 +353,12 @@ def test_a_sorted_grid_is_split_with_one_search_per_key(keys, monkeypatch):
     assert seg.counts is not None and seg.counts.sum() == len(grid)  # no per-sample index was made
     np.testing.assert_array_equal(seg.index, timeline.locate(t, grid))
     calls = []
-    real = np.searchsorted
+    real = timeline.search
 
     def counting(a, v, *args, **kwargs):
         calls.append(np.size(v))
         return real(a, v, *args, **kwargs)
 
-    monkeypatch.setattr(timeline.np, "searchsorted", counting)
+    monkeypatch.setattr(timeline, "search", counting)  # the module's own seam, not numpy's function
     ScalarChannel(t, p, interp="natural").sample(grid)
-    assert max(calls) < len(t)  # searches of key times into the grid, never of the grid into the keys
+    assert calls and max(calls) < len(t)  # key times searched in the grid, never the grid in the keys

@@ -8,9 +8,9 @@ import click
 import numpy as np
 
 from .. import __version__
-from ..formats import READERS, writers
 from ..curves.rotation_modes import ROTATION_MODE_TABLE
 from ..curves.scalar_modes import SCALAR_MODE_TABLE
+from ..formats import READERS, writers
 from ..rotation_forms import FORM_NAMES, ROTATION_FORM_TABLE, Representation
 from .common import check_output_target, handles_errors, pick_channels, progress_bar, read_clip, text_output, warn
 from .options import NumberList, channels_option, max_option, rotations_option, size_option, time_range_options
@@ -21,8 +21,19 @@ READABLE = ", ".join(f"{r.name} ({', '.join(r.suffixes)}: {r.help})" for r in RE
 TABLES = [w.name for w in writers("table")]
 TABLE_HELP = "; ".join(f"{w.name}: {w.help}" for w in writers("table"))
 ANIMATIONS = "; ".join(f"{w.name} ({'DIR/' if w.folder else w.suffixes[0]}): {w.help}" for w in writers("animation"))
-FORMS = "; ".join(f"{n}: {f.help}" for n, f in zip(FORM_NAMES, ROTATION_FORM_TABLE.values(), strict=True))
-MODES = f"Scalar modes: {', '.join(SCALAR_MODE_TABLE)}. Rotation modes: {', '.join(ROTATION_MODE_TABLE)}."
+FORMS = "\n".join(f"  {n}: {f.help}" for n, f in zip(FORM_NAMES, ROTATION_FORM_TABLE.values(), strict=True))
+
+
+def _listing(text: str) -> str:
+    """A help paragraph that click prints as it is (no re-wrapping), wrapped at word boundaries
+    only, so no name is broken at its hyphen."""
+    import textwrap
+
+    return "\b\n" + "\n".join(textwrap.wrap(text, 92, break_on_hyphens=False))
+
+
+MODES = (_listing(f"Scalar modes: {', '.join(SCALAR_MODE_TABLE)}.") + "\n\n"
+         + _listing(f"Rotation modes: {', '.join(ROTATION_MODE_TABLE)}."))  # fmt: skip
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"], "max_content_width": 100},
@@ -45,8 +56,8 @@ def cli() -> None:
     """
 
 
-@cli.command(epilog=f"Table formats (from --format, else the -o suffix, else csv): {TABLE_HELP}. "
-             f"Rotation forms (REP): {FORMS}.")  # fmt: skip
+@cli.command(epilog=f"Table formats (from --format, else the -o suffix, else csv): {TABLE_HELP}.\n\n"
+             f"\b\nRotation forms (REP):\n{FORMS}")  # fmt: skip
 @click.argument("clip", metavar="CLIP")
 @click.option("-o", "--output", metavar="OUT", help="Write here (atomically) instead of standard output.")
 @click.option("--fps", type=float, help="Samples per second (default: the clip's fps).")
@@ -120,7 +131,7 @@ def check(clip: str) -> None:
         warn(w)
 
 
-@cli.command(context_settings={"ignore_unknown_options": True}, epilog=f"Forms: {FORMS}.")
+@cli.command(context_settings={"ignore_unknown_options": True}, epilog=f"\b\nForms:\n{FORMS}")
 @click.argument("source", metavar="FROM", type=click.UNPROCESSED)
 @click.argument("target", metavar="TO", type=click.UNPROCESSED)
 @click.argument("values", nargs=-1, type=float)

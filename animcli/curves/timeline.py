@@ -46,11 +46,15 @@ class Segments:
         return Segments(self.nseg, index=self.index[rows])
 
 
+# every segment search goes through this one name, so a test can count the searches
+search = np.searchsorted
+
+
 def segments(times: Array, t: Array) -> Segments:
     """The segments ``[times[i], times[i+1])`` of samples ``t``, clipped to ``[0, K-2]``."""
     nseg = max(len(times) - 1, 1)
     if len(t) > 2 * len(times) and is_sorted(t):
-        bounds = np.searchsorted(t, times[1:-1], side="left")
+        bounds = search(t, times[1:-1], side="left")
         counts = np.diff(np.concatenate(([0], bounds, [len(t)]))).astype(np.intp)
         return Segments(nseg, counts=counts)
     return Segments(nseg, index=locate(times, t))
@@ -65,7 +69,7 @@ def locate(times: Array, t: Array) -> NDArray[np.intp]:
     n = len(times)
     if n < 2:
         return np.zeros(t.shape, dtype=np.intp)
-    i = np.searchsorted(times, t, side="right") - 1
+    i = search(times, t, side="right") - 1
     return np.clip(i, 0, n - 2, out=i)
 
 

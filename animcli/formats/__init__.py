@@ -143,9 +143,14 @@ def read_bytes(path: str) -> tuple[bytes, str]:
     """The bytes of ``path`` (``-``: standard input) and the name to report it by."""
     if path == "-":
         return sys.stdin.buffer.read(MAX_BYTES + 1), "<stdin>"
+    return read_file_bytes(path), path
+
+
+def read_file_bytes(path: str) -> bytes:
+    """The bytes of the file ``path`` (``ClipError`` when it cannot be read)."""
     try:
         with open(path, "rb") as fh:
-            return fh.read(MAX_BYTES + 1), path
+            return fh.read(MAX_BYTES + 1)
     except FileNotFoundError:
         raise ClipError("no such file", file=path) from None
     except IsADirectoryError:
@@ -161,4 +166,11 @@ def read_clip(path: str) -> Clip:
 
 
 def read_clip_bytes(data: bytes, name: str) -> Clip:
+    """A clip from the bytes of a file called ``name``, by the reader its suffix or content picks."""
     return reader_for(name, data).read(data, name)
+
+
+def load(path: str | os.PathLike[str]) -> Clip:
+    """A clip from the file at ``path``, in any readable format (``-`` is a file name here)."""
+    name = os.fspath(path)
+    return read_clip_bytes(read_file_bytes(name), name)

@@ -1,7 +1,8 @@
 """The clip file (YAML, format 1): the only module that knows the format.
 
-``load(path)`` and ``loads(text)`` return a :class:`animcli.clip.Clip` or raise
-:class:`animcli.ClipError` — nothing else, whatever the input.
+``loads(text)`` returns a :class:`animcli.clip.Clip` or raises :class:`animcli.ClipError` —
+nothing else, whatever the input. It is the ``yaml`` reader of ``animcli.formats``, where
+``animcli.load(path)`` picks a reader for any file.
 """
 
 from __future__ import annotations
@@ -16,21 +17,6 @@ from .channels import ParsedChannel, RotationInfo, parse_channel
 
 TOP_FIELDS = ("animcli", "name", "fps", "units", "start", "end", "channels", "skeleton", "render")
 MAX_BYTES = 64 * 1024 * 1024
-
-
-def load(path: str | os.PathLike[str]) -> Clip:
-    """Read a clip from a file (``"-"`` is not special here; see the CLI)."""
-    name = os.fspath(path)
-    try:
-        with open(name, "rb") as fh:
-            data = fh.read(MAX_BYTES + 1)
-    except FileNotFoundError:
-        raise ClipError("no such file", file=name) from None
-    except IsADirectoryError:
-        raise ClipError("is a folder, not a clip file", file=name) from None
-    except OSError as exc:
-        raise ClipError(f"cannot read: {exc.strerror or exc}", file=name) from None
-    return loads(data, source=name)
 
 
 def loads(text: str | bytes, source: str = "<clip>") -> Clip:
@@ -128,4 +114,4 @@ def _loads(raw: str | bytes, source: str) -> Clip:
     return clip
 
 
-__all__ = ["RotationInfo", "load", "loads"]
+__all__ = ["RotationInfo", "loads"]

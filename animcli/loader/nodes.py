@@ -10,13 +10,13 @@ from __future__ import annotations
 import contextlib
 import gc
 import math
-import re
 from collections.abc import Iterator
 from dataclasses import dataclass
 from typing import Any
 
 import yaml
 
+from ..clip import NAME_RE
 from ..errors import ClipError, suggestion
 
 _Base: type = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
@@ -230,9 +230,6 @@ def mapping(node: yaml.Node, ctx: Ctx, where: str, allowed: tuple[str, ...] | No
         out[name] = v
         keys[name] = k
     return out
-
-
-NAME_RE = re.compile(r"[A-Za-z_][A-Za-z0-9_-]*\Z")
 
 
 def key_node(node: yaml.Node, name: str) -> yaml.Node:
