@@ -233,7 +233,8 @@ def render(clip: str, output: str, fps: float | None, size: tuple[int, int] | No
     z up; a clip with rotation channels and no skeleton shows one box per channel.
     """
     from ..formats import writer_for
-    from ..output.scene import Settings, build_scene, renderable
+    from ..output.posed import renderable
+    from ..output.scene import Settings, build_scene
     from ..timegrid import TimeGrid
 
     writer = writer_for(output, "animation")

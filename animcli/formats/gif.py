@@ -14,8 +14,9 @@ from numpy.typing import NDArray
 
 from ..errors import LimitError, UsageError
 from ..output.atomic import atomic_file
+from ..output.posed import hex_rgb
 from ..output.render import frames
-from ..output.scene import TRAIL_COLOR, Scene, hex_rgb
+from ..output.scene import TRAIL_COLOR, Scene
 
 Progress = Callable[[int, int], None]
 

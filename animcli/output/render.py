@@ -9,7 +9,8 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 
-from .scene import GRID_COLOR, TRAIL_COLOR, Item, Scene, hex_rgb
+from .posed import GRID_COLOR, hex_rgb
+from .scene import TRAIL_COLOR, Item, Scene
 
 SUPERSAMPLE = 3
 

@@ -1,8 +1,9 @@
-"""A render scene: every drawn primitive's pixel coordinates for every frame, computed at once.
+"""Render stage 2: camera, view fitting and depth order, giving every primitive's pixels.
 
-Forward kinematics, projection (orthographic or perspective camera at azimuth/elevation, z up),
-view fitting and depth ordering are array expressions over all frames; what remains per frame is
-handing the precomputed coordinates to the rasteriser (``render.py``).
+The posed figure of stage 1 (``posed.py``) is projected by a camera (orthographic or perspective
+at azimuth/elevation, z up; 2D figures are drawn flat), the view is fitted once to the whole
+motion, back faces are hidden and 3D primitives ordered far to near, all as array expressions
+over all frames. What remains per frame is stage 3, rasterising (``render.py``).
 """
 
 from __future__ import annotations
@@ -14,15 +15,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..clip import Clip
-from ..errors import ClipError
-from ..skeleton import Joint, Pose, Rotate, Shape, Skeleton
+from .posed import PosedFigure, WorldItem, hex_rgb, pose_figure, renderable
 
 Array = NDArray[np.float64]
 
-FACE_COLORS = ["#d62728", "#7f1d1d", "#2ca02c", "#14532d", "#1f77b4", "#1e3a8a"]  # +x -x +y -y +z -z
-# box corners are numbered x·4 + y·2 + z (0 for the low side, 1 for the high side of each axis)
-BOX_FACES = [(4, 5, 7, 6), (0, 1, 3, 2), (2, 3, 7, 6), (0, 1, 5, 4), (1, 3, 7, 5), (0, 2, 6, 4)]
-GRID_COLOR = "#d0d0d0"
 TRAIL_COLOR = "#f0a030"
 MARGIN = 0.08
 
@@ -48,9 +44,9 @@ class Settings:
 
 @dataclass
 class Item:
-    """One primitive: ``kind`` is line, polygon, circle, dot or text; ``points (F, P, 2)`` pixels
-    (for circles and dots the centre, ``radius (F,)`` pixels); ``depth (F,)`` for 3D ordering;
-    ``visible (F,)`` (back faces are hidden)."""
+    """One primitive on screen: ``kind`` is line, polygon, circle, dot or text; ``points (F, P, 2)``
+    pixels (for circles and dots the centre, ``radius (F,)`` pixels); ``depth (F,)`` for 3D
+    ordering; ``visible (F,)`` (back faces are hidden)."""
 
     kind: str
     points: Array
@@ -73,24 +69,6 @@ class Scene:
     order: NDArray[np.intp] | None = None  # (F, N) drawing order in 3D
     trail: Array | None = None  # (F, 2) pixel path of the trail joint
     project: Any = None  # world points (..., 3) -> pixels (..., 2)
-
-
-def renderable(clip: Clip) -> Clip:
-    """``clip`` if it has something to draw (a skeleton or rotation channels); ``ClipError`` else."""
-    if clip.skeleton is None and not any(c.kind == "rotation" for c in clip.channels.values()):
-        raise ClipError("nothing to render: the clip has no skeleton and no rotation channels", file=clip.source)
-    return clip
-
-
-def orientation_skeleton(clip: Clip) -> Skeleton:
-    """One box with distinctly coloured faces per rotation channel, side by side and labelled."""
-    joints = []
-    names = [n for n, c in clip.channels.items() if c.kind == "rotation"]
-    for k, name in enumerate(names):
-        box = Shape("box", size=np.array([1.6, 1.0, 0.6]), faces="distinct")
-        joints.append(Joint(name, -1, translate=[2.6 * k, 0.0, 0.0], rotate=Rotate("channel", channel=name),
-                            shapes=[box], color="#555555", label=name))  # fmt: skip
-    return Skeleton(joints, 3)
 
 
 class Camera:
@@ -120,59 +98,31 @@ class Camera:
 
 
 def build_scene(clip: Clip, times: Array, settings: Settings) -> Scene:
-    skeleton = clip.skeleton or orientation_skeleton(clip)
-    frames = len(times)
-    samples = clip.sample(times, sorted(skeleton.channels_used()))
-    poses = skeleton.poses(samples, frames, clip.angle_scale)
-    origins = np.stack([p.origin() for p in poses])  # (J, F, 3)
-    geometry = _world_geometry(skeleton, poses)
-    all_points = np.concatenate([g[1].reshape(-1, 3) for g in geometry] + [origins.reshape(-1, 3)])
-    if skeleton.dim == 2:
-        project = _flat
+    """Stages 1 and 2: the clip's figure posed at ``times`` and laid out in pixels."""
+    return layout(pose_figure(renderable(clip), times), settings)
+
+
+def layout(figure: PosedFigure, settings: Settings) -> Scene:
+    """Stage 2: project the posed figure, fit the view over all frames, order by depth."""
+    frames = figure.frames
+    if figure.dim == 2:
+        project: Any = _flat
     else:
-        lo, hi = all_points.min(axis=0), all_points.max(axis=0)
-        centre = 0.5 * (lo + hi)
-        project = Camera(*settings.camera, settings.projection, centre, float(np.linalg.norm(hi - lo)) / 2 + 1e-9)
-    scene = Scene(settings.size, frames, settings.background, settings.line_width, skeleton.dim)
-    screen_items: list[tuple[Any, ...]] = []
-    grid = _ground_grid(all_points) if skeleton.dim == 3 else []
-    for seg in grid:
-        s, d = project(np.broadcast_to(seg, (frames, 2, 3)))
-        screen_items.append(("line", s, GRID_COLOR, np.full(frames, -np.inf), None, None, None, ""))
-    for joint_index, pts, shape in geometry:
-        joint = skeleton.joints[joint_index]
-        screen_items += _shape_items(joint, shape, pts, poses[joint_index].matrices(), project, skeleton.dim)
-    for k, joint in enumerate(skeleton.joints):
-        s, d = project(origins[k][:, None, :])
-        screen_items.append(("dot", s, _darker(joint.color), d[:, 0] + 1e-6, np.full(frames, 1.0), None, None, ""))
-        if joint.label:
+        pts = np.concatenate([it.points.reshape(-1, 3) for it in figure.items if it.role == "figure"]
+                             + [figure.origins.reshape(-1, 3)])  # fmt: skip
+        lo, hi = pts.min(axis=0), pts.max(axis=0)
+        radius = float(np.linalg.norm(hi - lo)) / 2 + 1e-9
+        project = Camera(*settings.camera, settings.projection, 0.5 * (lo + hi), radius)
+    screen = [_on_screen(it, project, frames, settings) for it in figure.items]
+    for it, world in zip(screen, figure.items, strict=True):
+        if world.role == "label":
             # below everything the joint draws over the whole motion, so the shape never covers it;
             # drawn last (infinite depth) in a colour that stands out from the background
-            below = _extent_below(s, [project(g[1])[0] for g in geometry if g[0] == k])
-            anchor = s.copy()
-            anchor[..., 1] -= below
-            screen_items.append(("text", anchor, label_color(settings.background), np.full(frames, np.inf), None,
-                                 None, None, joint.label))  # fmt: skip
-    # fit the view once over all frames: equal aspect, a margin, never moving
-    pix = [it[1] for it in screen_items if it[0] != "text"]
-    extent = np.concatenate([p.reshape(-1, 2) for p in pix])
-    if not np.all(np.isfinite(extent)):
-        bad = next(f for f in range(frames) if not all(np.all(np.isfinite(p[f])) for p in pix))
-        raise ClipError(f"the figure's positions are not finite at t={times[bad]:g} (values overflow); "
-                        "nothing to draw there", file=clip.source)  # fmt: skip
-    radius_extent = [it for it in screen_items if it[0] == "circle"]
-    lo, hi = extent.min(axis=0), extent.max(axis=0)
-    for it in radius_extent:
-        r = float(np.max(it[4]))
-        lo, hi = np.minimum(lo, it[1].reshape(-1, 2).min(0) - r), np.maximum(hi, it[1].reshape(-1, 2).max(0) + r)
-    if settings.view is not None and len(settings.view) >= 4:
-        if skeleton.dim == 2:
-            lo, hi = np.array(settings.view[0:4:2]), np.array(settings.view[1:4:2])
-        elif len(settings.view) == 6:
-            v = settings.view
-            corners = np.array([[x, y, z] for x in v[0:2] for y in v[2:4] for z in v[4:6]])
-            s, _ = project(corners)
-            lo, hi = s.min(axis=0), s.max(axis=0)
+            own = [s.points for s, w in zip(screen, figure.items, strict=True)
+                   if w.joint == world.joint and w.role == "figure" and w.kind != "dot"]  # fmt: skip
+            it.points = it.points.copy()
+            it.points[..., 1] -= _extent_below(it.points, own)
+    lo, hi = _extent(screen, settings, project, figure.dim)
     width, height = settings.size
     span = np.maximum(hi - lo, 1e-9)
     scale = (1 - 2 * MARGIN) * min(width / span[0], height / span[1])
@@ -184,15 +134,18 @@ def build_scene(clip: Clip, times: Array, settings: Settings) -> Scene:
         out[..., 1] = height / 2 - (s[..., 1] - mid[1]) * scale
         return out
 
-    for kind, s, color, depth, radius, outline, visible, text in screen_items:
-        r = None if radius is None else (radius * scale if kind == "circle" else radius * settings.line_width * 1.3)
-        scene.items.append(Item(kind, to_pixels(s), color, depth, r, outline, visible, text))
-    if skeleton.dim == 3:
+    scene = Scene(settings.size, frames, settings.background, settings.line_width, figure.dim)
+    for it in screen:
+        it.points = to_pixels(it.points)
+        if it.radius is not None:
+            it.radius = it.radius * scale if it.kind == "circle" else it.radius * settings.line_width * 1.3
+        scene.items.append(it)
+    if figure.dim == 3:
         depths = np.stack([it.depth for it in scene.items], axis=1)
         scene.order = np.argsort(depths, axis=1, kind="stable")
     if settings.trail:
-        k = [j.name for j in skeleton.joints].index(settings.trail)
-        s, _ = project(origins[k][:, None, :])
+        k = figure.joint_names.index(settings.trail)
+        s, _ = project(figure.origins[k][:, None, :])
         scene.trail = to_pixels(s[:, 0])
 
     def project_world(points: Array) -> Array:
@@ -201,6 +154,53 @@ def build_scene(clip: Clip, times: Array, settings: Settings) -> Scene:
 
     scene.project = project_world
     return scene
+
+
+def _on_screen(it: WorldItem, project: Any, frames: int, settings: Settings) -> Item:
+    """A world item in screen units (before fitting), with its depth and visibility."""
+    s, d = project(it.points)
+    if it.role == "grid":
+        depth = np.full(frames, -np.inf)
+    elif it.role == "label":
+        depth = np.full(frames, np.inf)
+    elif it.kind == "dot":
+        depth = d[:, 0] + 1e-6
+    elif it.kind == "circle":
+        depth = d[:, 0]
+    elif it.kind == "line" and project is _flat:
+        depth = np.zeros(frames)
+    else:
+        depth = d.mean(axis=1)
+    visible = None
+    if it.normal is not None:
+        centre = it.points.mean(axis=1)
+        # back faces are hidden; a flat box's faces are seen from both sides
+        visible = project.facing(it.normal, centre) | (np.linalg.norm(it.normal, axis=-1) < 1e-12)
+    radius = it.radius if it.kind == "circle" else np.full(frames, 1.0) if it.kind == "dot" else None
+    color = label_color(settings.background) if it.role == "label" else it.color
+    return Item(it.kind, s, color, depth, radius, it.outline, visible, it.text)
+
+
+def _extent(items: list[Item], settings: Settings, project: Any, dim: int) -> tuple[Array, Array]:
+    """The screen-space bounds the view fits: every primitive but text over all frames (circles
+    by their radius), or the clip's ``render.view``."""
+    extent = np.concatenate([it.points.reshape(-1, 2) for it in items if it.kind != "text"])
+    lo, hi = extent.min(axis=0), extent.max(axis=0)
+    for it in items:
+        if it.kind == "circle":
+            assert it.radius is not None
+            r = float(np.max(it.radius))
+            centres = it.points.reshape(-1, 2)
+            lo, hi = np.minimum(lo, centres.min(0) - r), np.maximum(hi, centres.max(0) + r)
+    view = settings.view
+    if view is not None and len(view) >= 4:
+        if dim == 2:
+            lo, hi = np.array(view[0:4:2]), np.array(view[1:4:2])
+        elif len(view) == 6:
+            corners = np.array([[x, y, z] for x in view[0:2] for y in view[2:4] for z in view[4:6]])
+            s, _ = project(corners)
+            lo, hi = s.min(axis=0), s.max(axis=0)
+    return lo, hi
 
 
 def _extent_below(origin: Array, shapes: list[Array]) -> float:
@@ -218,86 +218,3 @@ def label_color(background: str) -> str:
 
 def _flat(p: Array) -> tuple[Array, Array]:
     return p[..., :2].copy(), np.zeros(p.shape[:-1])
-
-
-def _world_geometry(skeleton: Skeleton, poses: list[Pose]) -> list[tuple[int, Array, Shape]]:
-    """Each shape's defining points in world coordinates ``(F, P, 3)``."""
-    out = []
-    for k, joint in enumerate(skeleton.joints):
-        for shape in joint.shapes:
-            if shape.kind == "polyline":
-                local = shape.points
-            elif shape.kind == "box":
-                w, h, d = shape.size / 2
-                local = shape.at + np.array([[x, y, z] for x in (-w, w) for y in (-h, h) for z in (-d, d)])
-            else:
-                local = shape.at[None, :]
-            out.append((k, poses[k].apply(local), shape))
-    return out
-
-
-def _shape_items(joint: Joint, shape: Shape, pts: Array, world: Array, project: Any, dim: int) -> list[tuple]:
-    frames = pts.shape[0]
-    items: list[tuple] = []
-    if shape.kind == "polyline":
-        s, d = project(pts)
-        if dim == 2:
-            items.append(("line", s, joint.color, np.zeros(frames), None, None, None, ""))
-        else:  # segments depth-sorted on their own
-            for i in range(pts.shape[1] - 1):
-                items.append(("line", s[:, i : i + 2], joint.color, d[:, i : i + 2].mean(axis=1), None, None, None,
-                              ""))  # fmt: skip
-    elif shape.kind == "circle":
-        s, d = project(pts)
-        # a circle's radius scales with the transform's mean linear scale
-        n = 3 if dim == 3 else 2
-        linear = np.abs(np.linalg.det(world[:, :n, :n])) ** (1 / n)
-        items.append(("circle", s, joint.color, d[:, 0], shape.radius * linear, None, None, ""))
-    elif dim == 2:
-        corners = pts[:, [0, 2, 6, 4, 0]]  # z = -d/2 face, as a closed outline
-        s, _ = project(corners)
-        items.append(("line", s, joint.color, np.zeros(frames), None, None, None, ""))
-    else:
-        s, d = project(pts)
-        centre = pts.mean(axis=1)
-        for f, face in enumerate(BOX_FACES):
-            poly = s[:, list(face)]
-            face_centre = pts[:, list(face)].mean(axis=1)
-            normal = face_centre - centre
-            # back faces are hidden; a flat box's faces are seen from both sides
-            visible = project.facing(normal, face_centre) | (np.linalg.norm(normal, axis=-1) < 1e-12)
-            color = FACE_COLORS[f] if shape.faces == "distinct" else _shade(joint.color, f)
-            items.append(("polygon", poly, color, d[:, list(face)].mean(axis=1), None, _darker(color), visible, ""))
-    return items
-
-
-def _ground_grid(points: Array) -> list[Array]:
-    lo, hi = points.min(axis=0), points.max(axis=0)
-    span = float(max(hi[0] - lo[0], hi[1] - lo[1], 1e-6))
-    step = 10 ** np.floor(np.log10(span / 2))
-    x0, x1 = np.floor(lo[0] / step) * step - step, np.ceil(hi[0] / step) * step + step
-    y0, y1 = np.floor(lo[1] / step) * step - step, np.ceil(hi[1] / step) * step + step
-    z = lo[2]
-    lines = [np.array([[x, y0, z], [x, y1, z]]) for x in np.arange(x0, x1 + step / 2, step)]
-    lines += [np.array([[x0, y, z], [x1, y, z]]) for y in np.arange(y0, y1 + step / 2, step)]
-    return lines[:80]
-
-
-def hex_rgb(color: str) -> tuple[int, int, int]:
-    return int(color[1:3], 16), int(color[3:5], 16), int(color[5:7], 16)
-
-
-def _mix(color: str, other: tuple[int, int, int], amount: float) -> str:
-    r, g, b = hex_rgb(color)
-    m = [round(c + (o - c) * amount) for c, o in zip((r, g, b), other, strict=True)]
-    return "#{:02x}{:02x}{:02x}".format(*m)
-
-
-def _darker(color: str) -> str:
-    return _mix(color, (0, 0, 0), 0.45)
-
-
-def _shade(color: str, face: int) -> str:
-    # a fixed light from above-front: top faces light, sides mid, bottom dark
-    amount = [0.15, 0.35, 0.25, 0.45, 0.0, 0.55][face]
-    return _mix(color, (0, 0, 0), amount)
