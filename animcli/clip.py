@@ -107,6 +107,8 @@ class Clip:
                    skeleton=skeleton, render=dict(render or {}))  # fmt: skip
 
     def sample(self, times: ArrayLike, names: list[str] | None = None) -> dict[str, Array]:
+        """Values at ``times (M,)``: ``{name: (M,) | (M, D) | (M, 4) quaternions w, x, y, z}``
+        for the channels ``names`` (all by default)."""
         t = np.asarray(times, dtype=np.float64)
         out: dict[str, Array] = {}
         for name, ch in self.channels.items():

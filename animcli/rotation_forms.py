@@ -86,6 +86,7 @@ class RotationForm:
 
     @property
     def key_field(self) -> str:
+        """The key's field name in a clip (``axis`` for axis-angle)."""
         return self.key or self.name
 
     @property
@@ -142,10 +143,12 @@ class Representation:
 
     @property
     def form(self) -> RotationForm:
+        """The form table's entry."""
         return ROTATION_FORM_TABLE[self.kind]
 
     @property
     def width(self) -> int:
+        """How many numbers a row has."""
         return self.form.width
 
     def suffixes(self) -> list[str]:

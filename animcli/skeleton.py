@@ -61,6 +61,8 @@ class Rotate:
 
 @dataclass
 class Joint:
+    """One joint: its parent, bound translate/rotate/scale, shapes, colour and label."""
+
     name: str
     parent: int  # index into Skeleton.joints, -1 for a root
     translate: list[Value] | str = field(default_factory=_zeros)  # values, or a vector channel
@@ -114,6 +116,7 @@ class Skeleton:
     dim: int
 
     def channels_used(self) -> set[str]:
+        """The names of the channels the skeleton's joints are bound to."""
         used: set[str] = set()
         for j in self.joints:
             for part in (j.translate, j.scale):

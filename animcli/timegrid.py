@@ -165,4 +165,5 @@ class TimeGrid:
             yield self.chunk(a, min(a + size, self.count))
 
     def all(self) -> Array:
+        """Every time of the grid ``(count,)``."""
         return self.chunk(0, self.count)

@@ -21,14 +21,17 @@ PROG = "animcli"
 
 
 def error_line(message: str) -> None:
+    """One ``animcli: error: ...`` line on standard error."""
     click.echo(f"{PROG}: error: {message}", err=True)
 
 
 def warn(message: str | ClipWarning) -> None:
+    """One ``animcli: warning: ...`` line on standard error."""
     click.echo(f"{PROG}: warning: {message}", err=True)
 
 
 def debug_option(fn: F) -> F:
+    """``--debug``: show the full traceback on errors (the one debug path, added by ``handles_errors``)."""
     return click.option("--debug", is_flag=True, help="Show the full traceback on errors.")(fn)
 
 

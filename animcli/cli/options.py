@@ -18,6 +18,7 @@ class PixelSize(click.ParamType):
     name = "WxH"
 
     def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> tuple[int, int]:
+        """``(width, height)`` in pixels, or a usage error."""
         if isinstance(value, tuple):
             return value
         try:
@@ -35,6 +36,7 @@ class RotationRepresentation(click.ParamType):
     name = "REP"
 
     def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> Representation:
+        """The :class:`Representation` named, or a usage error listing the forms."""
         if isinstance(value, Representation):
             return value
         try:
@@ -52,6 +54,7 @@ class NumberList(click.ParamType):
         self.count, self.what = count, what
 
     def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> list[float]:
+        """The numbers as floats, or a usage error."""
         if isinstance(value, list):
             return value
         try:
@@ -70,6 +73,7 @@ def rotations_option(help_text: str) -> Callable[[F], F]:
 
 
 def channels_option(fn: F) -> F:
+    """``--channels A,B``: the channels to show, in the clip's order."""
     return click.option("--channels", metavar="A,B", help="Only these channels (columns stay in file order).")(fn)
 
 
@@ -91,4 +95,5 @@ def max_option(name: str, default: int, help_text: str) -> Callable[[F], F]:
 
 
 def size_option(help_text: str) -> Callable[[F], F]:
+    """``--size WxH`` in pixels (16 to 8000 a side)."""
     return click.option("--size", type=PixelSize(), metavar="WxH", help=help_text)

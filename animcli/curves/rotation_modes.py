@@ -58,17 +58,23 @@ class Mode:
         self.euler_keys = euler_keys
 
     def value(self, seg: Segments, u: Array) -> Array:  # pragma: no cover - abstract
+        """Unit quaternions ``(M, 4)`` w, x, y, z of the samples' segments at fractions ``u (M,)``."""
         raise NotImplementedError
 
     def rate(self, seg: Segments, u: Array) -> Array:  # pragma: no cover - abstract
+        """World-frame angular velocity ``(M, 3)`` per unit ``u`` (radians)."""
         raise NotImplementedError
 
 
 class Step(Mode):
+    """Hold the left key of each segment."""
+
     def value(self, seg: Segments, u: Array) -> Array:
+        """The segment's left key."""
         return seg.take(self.q[:-1])
 
     def rate(self, seg: Segments, u: Array) -> Array:
+        """Zero: a held orientation does not turn."""
         return np.zeros((len(u), 3))
 
 
@@ -86,6 +92,7 @@ class Arcs:
         self.omega = 2.0 * rot.half_rotvec_from_quat(rot.quat_multiply(q1, rot.quat_conjugate(q0)))
 
     def value(self, seg: Segments, u: Array) -> Array:
+        """The arcs' quaternions ``(M, 4)`` at fractions ``u (M,)``."""
         cos, sin = rot.cos_sin_of_double(u * seg.take(self.half_theta))
         out = seg.take(self.q0)
         out *= cos[:, None]
@@ -102,9 +109,11 @@ class Slerp(Mode):
         self.omega = self.arcs.omega
 
     def value(self, seg: Segments, u: Array) -> Array:
+        """Great-arc quaternions ``(M, 4)`` at fractions ``u (M,)``."""
         return self.arcs.value(seg, u)
 
     def rate(self, seg: Segments, u: Array) -> Array:
+        """The constant relative rotation vector of each segment ``(M, 3)`` (radians per unit ``u``)."""
         return seg.take(self.omega)
 
 
@@ -112,6 +121,7 @@ class AxisAngle(Slerp):
     """``Rot(k, uθ) · R_i`` with ``Rot(k, θ) = R_{i+1} R_i⁻¹``: the same orientations as slerp."""
 
     def value(self, seg: Segments, u: Array) -> Array:
+        """``Rot(k, uθ) · R_i`` as quaternions ``(M, 4)``."""
         return rot.quat_multiply(rot.quat_from_rotvec(_col(u) * seg.take(self.omega)), seg.take(self.q[:-1]))
 
 
@@ -127,6 +137,7 @@ class Nlerp(Mode):
         return n, np.linalg.norm(n, axis=-1)
 
     def value(self, seg: Segments, u: Array) -> Array:
+        """Normalised component-wise lerp ``(M, 4)``."""
         n, norm = self._raw(seg, u)
         bad = norm < 1e-12
         out = n / np.where(bad, 1.0, norm)[:, None]
@@ -136,6 +147,7 @@ class Nlerp(Mode):
         return out
 
     def rate(self, seg: Segments, u: Array) -> Array:
+        """The angular velocity ``(M, 3)`` of the normalised lerp (radians per unit ``u``)."""
         n, norm = self._raw(seg, u)
         norm = np.where(norm < 1e-12, np.inf, norm)
         q = n / norm[:, None]
@@ -170,9 +182,11 @@ class Expmap(Mode):
         self.dv = np.diff(self.v, axis=0)
 
     def value(self, seg: Segments, u: Array) -> Array:
+        """``exp`` of the lerped rotation vectors ``(M, 4)``."""
         return rot.quat_from_rotvec(seg.take(self.v[:-1]) + _col(u) * seg.take(self.dv))
 
     def rate(self, seg: Segments, u: Array) -> Array:
+        """``J_l(v) dv``: the angular velocity ``(M, 3)`` of the lerped rotation vector."""
         dv = seg.take(self.dv)
         return rot.left_jacobian_apply(seg.take(self.v[:-1]) + _col(u) * dv, dv)
 
@@ -206,9 +220,11 @@ class Euler(Mode):
         return seg.take(self.e[:-1]) + _col(u) * seg.take(self.de)
 
     def value(self, seg: Segments, u: Array) -> Array:
+        """Quaternions ``(M, 4)`` of the lerped angles in the channel's order."""
         return rot.quat_from_euler(self.angles(seg, u), self.order)
 
     def rate(self, seg: Segments, u: Array) -> Array:
+        """The angular velocity ``(M, 3)`` of the lerped angles, composed axis by axis."""
         rates = seg.take(self.de)
         angles = seg.take(self.e[:-1]) + _col(u) * rates
         n = len(u)
@@ -254,12 +270,14 @@ class Squad(Mode):
         self.inner = Arcs(self.a, self.b)
 
     def value(self, seg: Segments, u: Array) -> Array:
+        """The squad blend ``(M, 4)`` of the outer and inner arcs at ``2u(1 - u)``."""
         p = self.outer.value(seg, u)
         s = self.inner.value(seg, u)
         return blend(p, s, 2 * u * (1 - u))
 
     def rate(self, seg: Segments, u: Array) -> Array:
         # Q = D ⊗ P with D = exp(h e / 2), e = log-vector of E = S P⁻¹, h = 2u(1-u)
+        """The analytic angular velocity ``(M, 3)`` of the squad blend (radians per unit ``u``)."""
         p = self.outer.value(seg, u)
         s = self.inner.value(seg, u)
         w_p = seg.take(self.outer.omega)
@@ -297,6 +315,7 @@ class Spline(Mode):
 
     def value(self, seg: Segments, u: Array) -> Array:
         # q_i ⊗ exp(r), written out on separate contiguous components
+        """``q_i ⊗ exp(r_i(s))`` ``(M, 4)`` on separate components."""
         r = self._r(seg, u)
         theta = np.sqrt(np.einsum("ij,ij->i", r, r))
         ew, sin = rot.cos_sin_of_double(0.25 * theta)  # cos and sin of θ/2
@@ -312,6 +331,7 @@ class Spline(Mode):
         return out
 
     def rate(self, seg: Segments, u: Array) -> Array:
+        """The spline's analytic world-frame angular velocity ``(M, 3)`` per unit ``u``."""
         r = self._r(seg, u)
         s = _col(u * seg.take(self.dt))
         c1, c2, c3 = seg.take(self.coef[:, 1]), seg.take(self.coef[:, 2]), seg.take(self.coef[:, 3])

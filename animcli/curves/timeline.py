@@ -31,6 +31,7 @@ class Segments:
 
     @property
     def index(self) -> NDArray[np.intp]:
+        """Each sample's segment ``(M,)`` (made from the counts on first use)."""
         if self._index is None:
             assert self.counts is not None
             self._index = np.repeat(np.arange(self.nseg), self.counts)
@@ -43,6 +44,7 @@ class Segments:
         return per_segment[self.index]
 
     def subset(self, rows: NDArray[np.intp]) -> Segments:
+        """The segments of the samples ``rows`` only."""
         return Segments(self.nseg, index=self.index[rows])
 
 
@@ -61,6 +63,7 @@ def segments(times: Array, t: Array) -> Segments:
 
 
 def is_sorted(t: Array) -> bool:
+    """Whether ``t`` never decreases."""
     return bool(np.all(t[1:] >= t[:-1]))
 
 

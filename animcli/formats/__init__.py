@@ -39,6 +39,7 @@ class Reader:
     sniff: Callable[[bytes], bool]
 
     def read(self, data: bytes, source: str) -> Clip:
+        """The clip in ``data`` (the bytes of the file called ``source``)."""
         return _load(self.target)(data, source)  # type: ignore[no-any-return]
 
 
@@ -56,6 +57,7 @@ class Writer:
     rate_rule: str = ""  # "module:function" (rate, from_flag) -> (playable rate, warning or None)
 
     def write(self, *args: Any, **kwargs: Any) -> Any:
+        """Call the writer's function (imported on first use) with these arguments."""
         return _load(self.target)(*args, **kwargs)
 
     def playable_rate(self, rate: float, from_flag: bool) -> tuple[float, str | None]:

@@ -40,6 +40,8 @@ class RotationInfo:
 
 @dataclass
 class ParsedChannel:
+    """A channel as read, with what ``check`` needs to know of a rotation channel's keys."""
+
     channel: Channel
     rotation: RotationInfo | None = None
 
@@ -47,6 +49,7 @@ class ParsedChannel:
 def parse_channel(
     name: str, node: yaml.Node, ctx: N.Ctx, angle_scale: float, warnings: list[ClipWarning]
 ) -> ParsedChannel:
+    """The channel ``name`` from its mapping node, checked with locations (``ClipError``)."""
     where = f"channels.{name}"
     m = N.mapping(node, ctx, where, CHANNEL_FIELDS)
     if "keys" not in m:

@@ -53,6 +53,7 @@ class Ctx:
     file: str
 
     def error(self, node: yaml.Node | None, where: str, message: str) -> ClipError:
+        """A :class:`ClipError` at ``node``'s line and column."""
         line = col = None
         if node is not None:
             line, col = node.start_mark.line + 1, node.start_mark.column + 1
@@ -203,6 +204,7 @@ def _children(node: yaml.Node) -> list[yaml.Node]:
 
 
 def join(where: str, key: str) -> str:
+    """``where.name``: a place inside the document."""
     return f"{where}.{key}" if where else key
 
 
@@ -210,6 +212,7 @@ def join(where: str, key: str) -> str:
 
 
 def is_null(node: yaml.Node) -> bool:
+    """Whether the node is YAML's null."""
     return isinstance(node, yaml.ScalarNode) and node.tag.endswith(":null")
 
 
@@ -246,6 +249,7 @@ def check_name(node: yaml.Node, name: str, ctx: Ctx, where: str, what: str) -> N
 
 
 def sequence(node: yaml.Node, ctx: Ctx, where: str) -> list[yaml.Node]:
+    """A list node's items (``ClipError`` for anything else)."""
     if not isinstance(node, yaml.SequenceNode):
         raise ctx.error(node, where, f"expected a list, found {describe(node)}")
     return list(node.value)
@@ -287,6 +291,7 @@ def _parse_number(text: str) -> float | None:
 
 
 def numbers(node: yaml.Node, ctx: Ctx, where: str, length: int | None = None) -> list[float]:
+    """Finite numbers of a flat list node (``length`` of them when given)."""
     items = sequence(node, ctx, where)
     if length is not None and len(items) != length:
         raise ctx.error(node, where, f"expected {length} numbers, found {len(items)}")
@@ -301,12 +306,14 @@ def numbers(node: yaml.Node, ctx: Ctx, where: str, length: int | None = None) ->
 
 
 def text(node: yaml.Node, ctx: Ctx, where: str) -> str:
+    """A plain scalar as text (``ClipError`` for a list or mapping)."""
     if isinstance(node, yaml.ScalarNode) and node.tag.endswith((":str", ":int", ":float")):
         return str(node.value)
     raise ctx.error(node, where, f"expected text, found {describe(node)}")
 
 
 def choice(node: yaml.Node, ctx: Ctx, where: str, options: tuple[str, ...], what: str) -> str:
+    """One of ``choices`` (``ClipError`` naming the nearest when not)."""
     value = text(node, ctx, where)
     if value not in options:
         raise ctx.error(node, where, f"unknown {what} {value!r}{suggestion(value, options)}")
@@ -314,12 +321,14 @@ def choice(node: yaml.Node, ctx: Ctx, where: str, options: tuple[str, ...], what
 
 
 def boolean(node: yaml.Node, ctx: Ctx, where: str) -> bool:
+    """``true`` or ``false``."""
     if isinstance(node, yaml.ScalarNode) and node.tag.endswith(":bool"):
         return str(node.value).lower() in ("true", "yes", "on", "y")
     raise ctx.error(node, where, f"expected true or false, found {describe(node)}")
 
 
 def describe(node: yaml.Node) -> str:
+    """A few words for what a node is, for messages."""
     if isinstance(node, yaml.MappingNode):
         return "a mapping"
     if isinstance(node, yaml.SequenceNode):
@@ -333,6 +342,7 @@ def describe(node: yaml.Node) -> str:
 
 
 def is_number(node: yaml.Node) -> bool:
+    """Whether a node is a plain number."""
     return (
         isinstance(node, yaml.ScalarNode)
         and (not node.style or node.tag in _NUMBER_TAGS)

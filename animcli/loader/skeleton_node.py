@@ -177,6 +177,7 @@ class _Reader:
 
 
 def parse_skeleton(node: yaml.Node, ctx: N.Ctx, channels: dict[str, Channel]) -> Skeleton:
+    """The ``skeleton:`` section as a :class:`Skeleton` (2D unless something written makes it 3D)."""
     roots = N.mapping(node, ctx, "skeleton")
     if not roots:
         raise ctx.error(node, "skeleton", "a skeleton needs at least one joint")
@@ -227,6 +228,7 @@ def _check_3d(reader: _Reader, ctx: N.Ctx, channels: dict[str, Channel], reason:
 
 
 def parse_render(node: yaml.Node, ctx: N.Ctx, joints: list[str] | None) -> dict[str, Any]:
+    """The ``render:`` section's defaults (size, background, view, camera, projection, ...)."""
     m = N.mapping(node, ctx, "render", RENDER_FIELDS)
     out: dict[str, Any] = {}
     if "size" in m:

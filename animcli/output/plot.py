@@ -40,6 +40,8 @@ class Drawn:
 
 @dataclass
 class PlotResult:
+    """What ``draw`` drew: the picture's size and each curve's arrays, colour and pixels."""
+
     size: tuple[int, int]
     curves: dict[str, Drawn] = field(default_factory=dict)
     lines: dict[str, object] = field(default_factory=dict, repr=False)  # the Line2D of each curve
@@ -54,12 +56,14 @@ def plot_format(path: str) -> str:
 
 
 def default_size(data: PlotData) -> tuple[int, int]:
+    """1000 pixels wide, 190 a panel (and 380 for sphere paths)."""
     rows = max(1, len(data.panels))
     height = 170 + 190 * rows + (380 if data.spheres else 0)
     return 1000, min(height, 4000)
 
 
 def draw(data: PlotData, path: str, size: tuple[int, int] | None = None) -> PlotResult:
+    """Draw ``data`` with matplotlib into ``path`` (PNG, SVG or PDF, atomically) at ``size`` pixels."""
     import matplotlib
 
     matplotlib.use("Agg")

@@ -47,6 +47,8 @@ class Keys:
 
 @dataclass
 class Panel:
+    """One axes: curves of one channel (or its speed) and its key markers."""
+
     title: str
     ylabel: str
     curves: list[Curve] = field(default_factory=list)
@@ -65,6 +67,8 @@ class SpherePath:
 
 @dataclass
 class PlotData:
+    """Everything a plot shows, as arrays: panels, sphere paths, compared modes, warnings."""
+
     title: str
     panels: list[Panel]
     spheres: dict[str, list[SpherePath]] = field(default_factory=dict)
@@ -252,4 +256,5 @@ def from_table(title: str, header: list[str], data: Array, names: list[str] | No
 
 
 def table_channels(header: list[str]) -> list[str]:
+    """The channel names in a sample table's header, in order."""
     return list(dict.fromkeys(c.partition(".")[0] for c in header if c != "t"))

@@ -61,6 +61,7 @@ class PosedFigure:
 
     @property
     def frames(self) -> int:
+        """The number of frames ``F``."""
         return len(self.times)
 
 

@@ -25,6 +25,9 @@ MARGIN = 0.08
 
 @dataclass
 class Settings:
+    """How a render looks: size (pixels), background, camera (azimuth, elevation, degrees),
+    projection, line width (pixels), trail joint, view bounds (world units)."""
+
     size: tuple[int, int] = (480, 480)
     background: str = "#ffffff"
     camera: tuple[float, float] = (-60.0, 30.0)
@@ -35,6 +38,7 @@ class Settings:
 
     @classmethod
     def from_clip(cls, clip: Clip, **overrides: Any) -> Settings:
+        """The defaults, then the clip's ``render:`` section, then ``overrides`` that are not ``None``."""
         s = cls()
         for k, v in {**clip.render, **{k: v for k, v in overrides.items() if v is not None}}.items():
             if hasattr(s, k):
@@ -60,6 +64,8 @@ class Item:
 
 @dataclass
 class Scene:
+    """Stage 2's result: every screen item's pixels for every frame, the drawing order in 3D and the trail."""
+
     size: tuple[int, int]
     frames: int
     background: str

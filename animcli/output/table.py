@@ -116,6 +116,7 @@ class TableSpec:
             self.extra = lambda t: joint_columns(self.clip, skeleton, t)
 
     def header(self) -> list[str]:
+        """The column names: ``t``, the channels', the joints', the derivatives'."""
         cols = ["t"]
         for name in self.names:
             ch = self.clip.channels[name]
