@@ -369,3 +369,4 @@ ROTATION_MODE_TABLE: dict[str, RotationMode] = _table(
     RotationMode("spline", Spline, "C2 rotation spline (SciPy's RotationSpline)", "^"),
 )
 ROTATION_MODES = tuple(ROTATION_MODE_TABLE)
+DEFAULT_ROTATION_MODE = "slerp"

@@ -102,6 +102,7 @@ SCALAR_MODE_TABLE: dict[str, ScalarMode] = _table(
                {"bezier": "css"}, required=("bezier",)),
 )  # fmt: skip
 SCALAR_MODES = tuple(SCALAR_MODE_TABLE)
+DEFAULT_SCALAR_MODE = "linear"
 CUBIC_MODES = tuple(n for n, m in SCALAR_MODE_TABLE.items() if m.family == "cubic")
 OPTION_SIDES = {"out": "leaving", "bezier": "leaving", "in": "arriving"}  # others: either side
 KEY_OPTIONS = tuple(dict.fromkeys(o for m in SCALAR_MODE_TABLE.values() for o in m.options))

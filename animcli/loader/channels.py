@@ -12,9 +12,9 @@ import yaml
 from .. import rotations as rot
 from ..clip import Channel
 from ..curves.rotation import RotationChannel
-from ..curves.rotation_modes import ROTATION_MODES
+from ..curves.rotation_modes import DEFAULT_ROTATION_MODE, ROTATION_MODES
 from ..curves.scalar import SCALAR_MODES, ScalarChannel
-from ..curves.scalar_modes import EASES, KEY_OPTIONS, OPTION_SIDES, SCALAR_MODE_TABLE
+from ..curves.scalar_modes import DEFAULT_SCALAR_MODE, EASES, KEY_OPTIONS, OPTION_SIDES, SCALAR_MODE_TABLE
 from ..curves.timeline import ROTATION_EXTRAPOLATION, SCALAR_EXTRAPOLATION
 from ..errors import ClipWarning
 from ..rotation_forms import ROTATION_FORM_TABLE, Representation
@@ -119,7 +119,7 @@ def _scalar_channel(
     kind: str | None,
     warnings: list[ClipWarning],
 ) -> Channel:
-    default_interp = "linear"
+    default_interp = DEFAULT_SCALAR_MODE
     if "interp" in m:
         default_interp = N.choice(m["interp"], ctx, f"{where}.interp", SCALAR_MODES, "interpolation mode")
     extrapolate = "constant"
@@ -269,7 +269,7 @@ def _rotation_channel(
     for f in ("tension", "continuity", "bias"):
         if f in m:
             raise ctx.error(m[f], f"{where}.{f}", f"'{f}' applies to scalar tcb channels only")
-    interp = "slerp"
+    interp = DEFAULT_ROTATION_MODE
     if "interp" in m:
         interp = N.choice(m["interp"], ctx, f"{where}.interp", ROTATION_MODES, "rotation interpolation mode")
     extrapolate = "constant"
