@@ -54,7 +54,10 @@ def parse_channel(
     m = N.mapping(node, ctx, where, CHANNEL_FIELDS)
     if "keys" not in m:
         raise ctx.error(node, where, "missing 'keys'")
-    keys = N.sequence(m["keys"], ctx, f"{where}.keys")
+    if isinstance(m["keys"], yaml.MappingNode):
+        keys = _columns_to_keys(m["keys"], ctx, f"{where}.keys")
+    else:
+        keys = N.sequence(m["keys"], ctx, f"{where}.keys")
     if not keys:
         raise ctx.error(m["keys"], f"{where}.keys", "a channel needs at least one key")
     kind = None
@@ -73,6 +76,39 @@ def parse_channel(
         if only in m:
             raise ctx.error(m[only], f"{where}.{only}", f"'{only}' applies to rotation channels only")
     return ParsedChannel(_scalar_channel(name, m, keys, ctx, where, kind, warnings))
+
+
+def _columns_to_keys(node: yaml.MappingNode, ctx: N.Ctx, where: str) -> list[yaml.Node]:
+    """The columnar key form ``{t: [...], v: [...], interp: [...], ...}`` as one mapping key per
+    entry, built from the columns' own item nodes, so every check and every error location is the
+    mapping form's (a bad number is reported at its own line and column). Every column has one
+    entry per time; ``null`` in an option column means the key has none; an ``order:`` that is not
+    a list applies to every key."""
+    columns = N.mapping(node, ctx, where)
+    if "t" not in columns:
+        raise ctx.error(node, where, "columnar keys need a 't' list of times")
+    times = N.sequence(columns["t"], ctx, f"{where}.t")
+    lists: list[tuple[yaml.Node, list[yaml.Node] | None, yaml.Node]] = []
+    for name, col in columns.items():
+        name_node = N.key_node(node, name)
+        if name == "order" and not isinstance(col, yaml.SequenceNode):
+            lists.append((name_node, None, col))  # one written order for every key
+            continue
+        items = N.sequence(col, ctx, f"{where}.{name}")
+        if len(items) != len(times):
+            raise ctx.error(col, f"{where}.{name}", f"'{name}' has {len(items)} entries and 't' has {len(times)}; "
+                            "columns have one entry per key")  # fmt: skip
+        lists.append((name_node, items, col))
+    keys: list[yaml.Node] = []
+    for i, t in enumerate(times):
+        pairs = []
+        for name_node, items, col in lists:
+            value = col if items is None else items[i]
+            if items is not None and name_node.value not in ("t", "v") and N.is_null(value):
+                continue  # this key has no such option
+            pairs.append((name_node, value))
+        keys.append(yaml.MappingNode("tag:yaml.org,2002:map", pairs, t.start_mark, t.end_mark))
+    return keys
 
 
 def _key_time(node: yaml.Node, ctx: N.Ctx, where: str, prev: float | None) -> float:
