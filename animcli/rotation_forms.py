@@ -48,10 +48,6 @@ def _axis_angle_of(q: Array, order: str) -> Array:
     return np.concatenate((axis, angle[:, None]), axis=1)
 
 
-def _check_quat(row: list[float]) -> tuple[list[float], str | None]:
-    return quat_input(row)
-
-
 def _check_xyzw(row: list[float]) -> tuple[list[float], str | None]:
     q, note = quat_input([row[3], row[0], row[1], row[2]])
     return [q[1], q[2], q[3], q[0]], note
@@ -89,6 +85,11 @@ class RotationForm:
         """The key's field name in a clip (``axis`` for axis-angle)."""
         return self.key or self.name
 
+    def checked(self, row: list[float]) -> tuple[list[float], str | None]:
+        """One written row through the form's input rule: the clean row and a note for a warning
+        (``ValueError`` when it is no orientation)."""
+        return self.check(row) if self.check else (row, None)
+
     @property
     def angle_mask(self) -> tuple[bool, ...]:
         """Which of the ``width`` numbers are angles (in the clip's units)."""
@@ -101,7 +102,7 @@ def _table(*forms: RotationForm) -> dict[str, RotationForm]:
 
 ROTATION_FORM_TABLE: dict[str, RotationForm] = _table(
     RotationForm("quat", 4, ("w", "x", "y", "z"), "none", _quat_rows, _quat_rows,
-                 "unit quaternion w, x, y, z (renormalised on input)", _check_quat, continuity="sign"),
+                 "unit quaternion w, x, y, z (renormalised on input)", quat_input, continuity="sign"),
     RotationForm("xyzw", 4, ("x", "y", "z", "w"), "none", _xyzw_rows, _from_xyzw,
                  "unit quaternion x, y, z, w (glTF, ROS and SciPy order)", _check_xyzw, continuity="sign"),
     RotationForm("matrix", 9, tuple(f"m{i}{j}" for i in range(3) for j in range(3)), "none", _matrix_rows,
@@ -173,4 +174,4 @@ class Representation:
 
     def check(self, row: list[float]) -> tuple[list[float], str | None]:
         """The form's input rule for one written row (``ValueError`` when it is no orientation)."""
-        return self.form.check(row) if self.form.check else (row, None)
+        return self.form.checked(row)

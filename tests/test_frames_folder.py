@@ -43,7 +43,7 @@ def test_a_folder_of_other_files_is_refused_and_left_whole(tmp_path, slash):
     mode = stat.S_IMODE(os.stat(folder).st_mode)
     r = render(f"{folder}{slash}")
     assert r.returncode == 1, r.stderr
-    assert "notes.txt" in r.stderr or "sub" in r.stderr
+    assert "holds 'notes.txt'" in r.stderr  # the first foreign entry, by name
     assert r.stderr.count("\n") == 1 and "Traceback" not in r.stderr
     assert snapshot(folder) == before
     assert stat.S_IMODE(os.stat(folder).st_mode) == mode

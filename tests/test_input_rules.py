@@ -152,3 +152,21 @@ def test_render_draws_the_pendulum(tmp_path):
     cmd = [sys.executable, "-c", "from animcli.cli import main; main()", "render", str(p), "-o", out, "--size", "40x40"]
     r = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
+
+
+@pytest.mark.parametrize("rep", ["quat", "xyzw", "matrix", "rotvec", "axis-angle", "euler:ZYX", "rpy"])
+def test_no_two_output_columns_share_a_name(rep):
+    # SPEC §2: channels and joints may share names; their columns never clash, in any form
+    text = """\
+channels:
+  arm: {keys: [[0, [0, 0]], [1, [1, 2]]]}
+  r: {keys: [{t: 0, quat: [1, 0, 0, 0]}, {t: 1, rpy: [0, 0, 90]}]}
+  x: {keys: [[0, 0], [1, 90]]}
+skeleton:
+  arm: {translate: arm, rotate: x, children: {r: {translate: [1, 0]}, x: {translate: [0, 1]}}}
+"""
+    r = CliRunner().invoke(cli, ["interpolate", "-", "--samples", "2", "--joints", "--derivative", "--rotations", rep],
+                           input=text)  # fmt: skip
+    assert r.exit_code == 0, r.output
+    header = r.output.splitlines()[0].split(",")
+    assert len(header) == len(set(header)) and header.count("t") == 1

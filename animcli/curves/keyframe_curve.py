@@ -17,7 +17,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .easing import css_cubic_bezier, ease, is_easing
-from .timeline import fold, pin_ends
+from .timeline import fold
 
 Array = NDArray[np.float64]
 CSS_DEFAULT = (0.25, 0.1, 0.25, 1.0)  # CSS's `ease`, the cubic-bezier a key gets without `bezier:`
@@ -44,6 +44,13 @@ def checked_modes(interp: str | Sequence[str], k: int, table: Mapping[str, Any],
         if m not in table:
             raise ValueError(f"unknown {what} mode {m!r}")
     return modes
+
+
+def bezier_params(options: Sequence[Mapping[str, Any]], nseg: int) -> Array:
+    """``(nseg, 4)``: each segment's ``bezier: [x1, y1, x2, y2]`` (its leaving key's, else CSS's
+    ``ease``), for cubic-bezier modes and eases."""
+    rows = [tuple(float(x) for x in options[j].get("bezier", CSS_DEFAULT)) for j in range(max(nseg, 0))]
+    return np.array(rows, dtype=np.float64).reshape(-1, 4)
 
 
 class KeyframeCurve:
@@ -122,11 +129,6 @@ class KeyframeCurve:
 
     # -- shared pieces -------------------------------------------------------------------------
 
-    @staticmethod
-    def _pin(out: Array, t: Array, times: Array, first: Array, last: Array, seg: Any, derivative: bool,
-             hold_ends: bool) -> Array:  # fmt: skip
-        return pin_ends(out, t, times, first, last, seg, derivative, hold_ends)
-
     def _set_eases(self, eases: Sequence[str | None], options: Sequence[Mapping[str, Any]]) -> None:
         """Per-segment easing (the name on each key governs the segment leaving it) and the
         ``bezier: [x1, y1, x2, y2]`` of ``cubic-bezier`` eases."""
@@ -137,8 +139,7 @@ class KeyframeCurve:
         self._ease_names = sorted({e for e in eases[:-1] if e is not None})
         self._ease_codes = np.array([-1 if e is None else self._ease_names.index(e) for e in eases[:-1]],
                                     dtype=np.intp)  # fmt: skip
-        self._css = np.array([tuple(options[j].get("bezier", CSS_DEFAULT)) for j in range(max(nseg, 0))],
-                             dtype=np.float64).reshape(-1, 4)  # fmt: skip
+        self._css = bezier_params(options, nseg)
 
     def _eased(self, segment: NDArray[np.intp], u: Array) -> tuple[Array, Array]:
         """``(e(u), de/du)`` of each sample's segment easing (``u`` itself where none)."""

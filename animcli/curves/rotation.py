@@ -17,7 +17,7 @@ from numpy.typing import ArrayLike, NDArray
 from .. import rotations as rot
 from .keyframe_curve import KeyframeCurve, checked_modes
 from .rotation_modes import ROTATION_MODE_TABLE, ROTATION_MODES, TWO_PI, Euler, Mode
-from .timeline import ROTATION_EXTRAPOLATION, Segments, segments
+from .timeline import ROTATION_EXTRAPOLATION, Segments, pin_ends, segments
 
 Array = NDArray[np.float64]
 VALUE, RATE, ANGLES = 0, 1, 2  # what is sampled: quaternions, angular velocity, Euler angles
@@ -173,8 +173,8 @@ class RotationChannel(KeyframeCurve):
                 out[at_key] = key * sign[:, None]
         if order == ANGLES:
             e = self._key_angles()
-            return self._pin(out, t, times, e[0], e[-1], seg, False, hold_ends)
-        return self._pin(out, t, times, q[0], q[-1], seg, order == RATE, hold_ends)
+            return pin_ends(out, t, times, e[0], e[-1], seg, False, hold_ends)
+        return pin_ends(out, t, times, q[0], q[-1], seg, order == RATE, hold_ends)
 
 
 def _segment_math(math: Mode, order: int, seg: Segments, u: Array) -> Array:

@@ -349,7 +349,6 @@ class RotationMode:
     math: type[Mode]
     help: str
     marker: str = "o"
-    overshoots: bool = False
 
 
 def _table(*entries: RotationMode) -> dict[str, RotationMode]:

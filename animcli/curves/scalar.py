@@ -19,9 +19,9 @@ from numpy.typing import ArrayLike, NDArray
 from . import slopes as slope_rules
 from .bezier import BezierSegments, bezier_handles
 from .easing import css_cubic_bezier, ease
-from .keyframe_curve import CSS_DEFAULT, KeyframeCurve, checked_modes
+from .keyframe_curve import KeyframeCurve, bezier_params, checked_modes
 from .scalar_modes import CUBIC_MODES, SCALAR_MODE_TABLE, SCALAR_MODES
-from .timeline import SCALAR_EXTRAPOLATION, Segments, segments
+from .timeline import SCALAR_EXTRAPOLATION, Segments, pin_ends, segments
 
 Array = NDArray[np.float64]
 
@@ -94,7 +94,7 @@ class ScalarChannel(KeyframeCurve):
             self._coef[cubic, 3] = (m0 + m1 - 2 * delta) / (hh * hh)
         self._special = np.array([f not in ("step", "linear", "cubic") for f in families], dtype=bool)
         self._mode_code = np.array([SCALAR_MODES.index(m) for m in seg_modes], dtype=np.intp)
-        self._css = np.array([self._css_params(j) for j in range(nseg)]).reshape(nseg, 4)
+        self._css = bezier_params(self.options, nseg)
         self._any_special = bool(np.any(self._special))
         self._all_linear = all(f == "linear" for f in families)
         self._lengths = h
@@ -174,7 +174,7 @@ class ScalarChannel(KeyframeCurve):
             return np.stack([np.interp(t, times, p[:, d]) for d in range(p.shape[1])], axis=1)
         seg = segments(times, t)
         out = self._segment_values(t, seg, bool(order))
-        return self._pin(out, t, times, p[0], p[-1], seg, bool(order), hold_ends)
+        return pin_ends(out, t, times, p[0], p[-1], seg, bool(order), hold_ends)
 
     def _segment_values(self, t: Array, seg: Segments, derivative: bool) -> Array:
         if self._one_special is not None:  # no polynomial segments at all
@@ -227,10 +227,6 @@ class ScalarChannel(KeyframeCurve):
             e, de = ease(mode, u)
         span = seg.take(self._spans)
         return span * (de / h)[:, None] if derivative else seg.take(p[:-1]) + span * e[:, None]
-
-    def _css_params(self, j: int) -> tuple[float, float, float, float]:
-        b = self.options[j].get("bezier", CSS_DEFAULT)
-        return (float(b[0]), float(b[1]), float(b[2]), float(b[3]))
 
 
 __all__ = ["CUBIC_MODES", "SCALAR_MODES", "ScalarChannel"]

@@ -12,11 +12,11 @@ from typing import Any
 
 from ..clip import Clip
 from ..errors import ClipError, ClipWarning
+from ..formats import MAX_BYTES
 from . import nodes as N
 from .channels import ParsedChannel, RotationInfo, parse_channel
 
 TOP_FIELDS = ("animcli", "name", "fps", "units", "start", "end", "channels", "skeleton", "render")
-MAX_BYTES = 64 * 1024 * 1024
 
 
 def loads(text: str | bytes, source: str = "<clip>") -> Clip:

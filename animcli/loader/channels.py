@@ -353,6 +353,10 @@ def _rotation_channel(
         eases.append(e)
         options.append({"bezier": css} if css is not None else {})
     qa = _to_quats(key_forms, key_numbers)
+    # the keys written as quaternions, with their written signs, for check's sign-flip warnings
+    info.written_quats = [
+        (i, qa[i]) for i, (f, _) in enumerate(key_forms) if ROTATION_FORM_TABLE[f].continuity == "sign"
+    ]
     if not shortest:
         for i in range(1, len(qa)):
             if float(np.dot(qa[i - 1], qa[i])) < 0:
@@ -418,15 +422,12 @@ def _orientation(
     else:
         written = N.numbers(node, ctx, fw, form.width)
     try:
-        clean, note = form.check(written) if form.check else (written, None)
+        clean, note = form.checked(written)
     except ValueError as exc:
         raise ctx.error(node, fw, str(exc)) from None
     if note:
         warnings.append(ClipWarning(note, ctx.file, *_mark(node), fw))
     numbers = [x * scale if a else x for x, a in zip(clean, form.angle_mask, strict=True)]
-    if form.continuity == "sign":  # as w, x, y, z
-        wxyz = clean if form.name == "quat" else [clean[3], clean[0], clean[1], clean[2]]
-        info.written_quats.append((index, np.array(wxyz)))
     if form.continuity == "euler":
         info.euler_keyed = True
     euler = written if form.ordered and order == channel_order else nan

@@ -144,11 +144,4 @@ def axis_angle_columns(rotvec: Array, previous_axis: Array | None) -> Array:
     """``(M, 4)``: the rotation vector's direction and length; a zero vector keeps the previous
     direction (``(1, 0, 0)`` at the start)."""
     length = np.linalg.norm(rotvec, axis=1)
-    zero = length == 0
-    axis = rotvec / np.where(zero, 1.0, length)[:, None]
-    if np.any(zero):
-        idx = np.where(~zero, np.arange(len(axis)), -1)
-        last = np.maximum.accumulate(idx)
-        fill = np.asarray(previous_axis if previous_axis is not None else (1.0, 0.0, 0.0), dtype=np.float64)
-        axis = np.where((last < 0)[:, None], fill, axis[np.maximum(last, 0)])
-    return np.concatenate((axis, length[:, None]), axis=1)
+    return np.concatenate((_axes(rotvec, length, previous_axis), length[:, None]), axis=1)

@@ -23,7 +23,6 @@ from ..skeleton import Skeleton
 from .angle_columns import axis_angle_columns, continuous_rotvecs, continuous_triples
 
 Array = NDArray[np.float64]
-CHUNK = 65536
 
 
 class RotationColumns:
