@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import itertools
-
 import numpy as np
 
 from . import rotations as rot
@@ -86,13 +84,13 @@ def _rotation_warnings(clip: Clip, name: str) -> list[ClipWarning]:
     out: list[ClipWarning] = []
     if info is None:
         return out
-    written = info.written_quats
-    for (i0, q0), (i1, q1) in itertools.pairwise(written):
-        if i1 == i0 + 1 and float(np.dot(q0, q1)) < 0:
-            out.append(ClipWarning(f"quaternion key {i1} has the opposite sign of key {i0} (dot < 0); "
+    idx, q = info.written_index, info.written_quats
+    flips = np.flatnonzero((idx[1:] == idx[:-1] + 1) & (np.einsum("ij,ij->i", q[1:], q[:-1]) < 0))
+    for i0, i1 in zip(idx[flips].tolist(), idx[flips + 1].tolist(), strict=True):
+        out.append(ClipWarning(f"quaternion key {i1} has the opposite sign of key {i0} (dot < 0); "
                                    + ("it is flipped to take the short way" if info.shortest else
                                       "with 'shortest: false' this turns the long way"),
-                                   clip.source, where=f"channels.{name}.keys[{i1}]"))  # fmt: skip
+                               clip.source, where=f"channels.{name}.keys[{i1}]"))  # fmt: skip
     if info.euler_keyed:
         ch = clip.channels[name]
         t = _dense_times(ch.key_times)

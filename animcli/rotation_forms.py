@@ -18,7 +18,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from . import rotations as rot
-from .rotation_input import axis_angle_input, matrix_input, quat_input
+from .rotation_input import (
+    axis_angle_input,
+    axis_angle_rows_input,
+    matrix_input,
+    matrix_rows_input,
+    quat_input,
+    quat_rows_input,
+)
 
 Array = NDArray[np.float64]
 
@@ -53,6 +60,11 @@ def _check_xyzw(row: list[float]) -> tuple[list[float], str | None]:
     return [q[1], q[2], q[3], q[0]], note
 
 
+def _check_xyzw_rows(rows: Array) -> tuple[Array, NDArray[np.bool_]]:
+    unit, needs = quat_rows_input(rows[:, [3, 0, 1, 2]])
+    return unit[:, [1, 2, 3, 0]], needs
+
+
 def _check_matrix(row: list[float]) -> tuple[list[float], str | None]:
     m, note = matrix_input(np.array(row))
     return m.reshape(-1).tolist(), note
@@ -79,11 +91,19 @@ class RotationForm:
     key: str = ""
     ordered: bool = False  # takes an Euler order (euler:ORDER)
     continuity: str = "none"  # how columns stay continuous along time: sign, euler, rotvec, axis-angle, none
+    check_rows: Callable[[Array], tuple[Array, NDArray[np.bool_]]] | None = None  # ``check`` on (K, width)
 
     @property
     def key_field(self) -> str:
         """The key's field name in a clip (``axis`` for axis-angle)."""
         return self.key or self.name
+
+    def checked_rows(self, rows: Array) -> tuple[Array, NDArray[np.bool_]]:
+        """Rows ``(K, width)`` through the input rule at once: the cleaned rows, and a mask of the
+        rows that must go through :meth:`checked` one by one (for a note or a refusal)."""
+        if self.check_rows is None:
+            return rows, ~np.all(np.isfinite(rows), axis=1)
+        return self.check_rows(rows)
 
     def checked(self, row: list[float]) -> tuple[list[float], str | None]:
         """One written row through the form's input rule: the clean row and a note for a warning
@@ -102,17 +122,21 @@ def _table(*forms: RotationForm) -> dict[str, RotationForm]:
 
 ROTATION_FORM_TABLE: dict[str, RotationForm] = _table(
     RotationForm("quat", 4, ("w", "x", "y", "z"), "none", _quat_rows, _quat_rows,
-                 "unit quaternion w, x, y, z (renormalised on input)", quat_input, continuity="sign"),
+                 "unit quaternion w, x, y, z (renormalised on input)", quat_input, continuity="sign",
+                 check_rows=quat_rows_input),
     RotationForm("xyzw", 4, ("x", "y", "z", "w"), "none", _xyzw_rows, _from_xyzw,
-                 "unit quaternion x, y, z, w (glTF, ROS and SciPy order)", _check_xyzw, continuity="sign"),
+                 "unit quaternion x, y, z, w (glTF, ROS and SciPy order)", _check_xyzw, continuity="sign",
+                 check_rows=_check_xyzw_rows),
     RotationForm("matrix", 9, tuple(f"m{i}{j}" for i in range(3) for j in range(3)), "none", _matrix_rows,
                  lambda q, order: rot.matrix_from_quat(q).reshape(len(q), 9),
-                 "3x3 rotation matrix, row-major (projected if nearly orthonormal)", _check_matrix),
+                 "3x3 rotation matrix, row-major (projected if nearly orthonormal)", _check_matrix,
+                 check_rows=matrix_rows_input),
     RotationForm("rotvec", 3, ("rx", "ry", "rz"), "all", lambda r, o: rot.quat_from_rotvec(r),
                  lambda q, o: rot.rotvec_from_quat(q), "rotation vector (exponential map): axis times angle",
                  continuity="rotvec"),
     RotationForm("axis-angle", 4, ("ax", "ay", "az", "angle"), "last", _axis_angle_rows, _axis_angle_of,
-                 "axis (any length) and angle", _check_axis_angle, key="axis", continuity="axis-angle"),
+                 "axis (any length) and angle", _check_axis_angle, key="axis", continuity="axis-angle",
+                 check_rows=axis_angle_rows_input),
     RotationForm("euler", 3, ("e1", "e2", "e3"), "all", lambda r, o: rot.quat_from_euler(r, o),
                  lambda q, o: rot.euler_from_quat(q, o), "Euler angles in ORDER (euler:ZYX; lower case extrinsic)",
                  ordered=True, continuity="euler"),

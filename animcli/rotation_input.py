@@ -70,3 +70,37 @@ def axis_angle_input(axis: Sequence[float], angle: float) -> None:
         raise ValueError("an axis and angle must be finite")
     if not any(axis) and angle != 0:
         raise ValueError("a zero axis with a non-zero angle has no direction to turn about")
+
+
+# --- the same rules over whole arrays: which rows need the one-row rule -----------------------
+# Each returns the rows that pass untouched, cleaned exactly as the one-row rule cleans them, and
+# a mask of the rows to put through that rule (for its note or its refusal). The margins keep
+# every row near a threshold on the one-row side, so both agree to the bit.
+
+_MARGIN = 0.5
+
+
+def quat_rows_input(q: Array) -> tuple[Array, NDArray[np.bool_]]:
+    """Quaternions ``(K, 4)`` w, x, y, z: unit rows and the rows ``quat_input`` must see."""
+    w, x, y, z = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
+    n2 = w * w + x * x + y * y + z * z
+    with np.errstate(invalid="ignore", over="ignore"):
+        length = np.sqrt(n2)
+        needs = ~(np.abs(length - 1) <= QUAT_TOLERANCE * _MARGIN)
+        unit = q / np.where(needs, 1.0, length)[:, None]
+    return unit, needs
+
+
+def matrix_rows_input(m: Array) -> tuple[Array, NDArray[np.bool_]]:
+    """Matrices ``(K, 9)`` row-major: the rows as they are and the rows ``matrix_input`` must see."""
+    with np.errstate(invalid="ignore", over="ignore"):
+        stack = np.nan_to_num(m.reshape(-1, 3, 3))
+        err = rot.orthonormality_error(stack)
+        needs = ~(err <= MATRIX_TOLERANCE * _MARGIN) | ~(np.linalg.det(stack) > 0.5) | ~np.all(np.isfinite(m), axis=1)
+    return m, needs
+
+
+def axis_angle_rows_input(rows: Array) -> tuple[Array, NDArray[np.bool_]]:
+    """Axes and angles ``(K, 4)``: the rows as they are and the rows ``axis_angle_input`` must see."""
+    needs = ~np.all(np.isfinite(rows), axis=1) | (~np.any(rows[:, :3] != 0, axis=1) & (rows[:, 3] != 0))
+    return rows, needs

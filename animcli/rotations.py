@@ -107,15 +107,22 @@ def quat_shortest_path(q: ArrayLike, tie: float = 1e-12) -> Array:
     positive, so ``q`` and ``-q`` keys always give the same motion.
     """
     q = _f(q).copy()
-    for i in range(1, len(q)):
-        d = float(q[i - 1] @ q[i])
-        if abs(d) <= tie:
-            axis = quat_multiply(q[i], quat_conjugate(q[i - 1]))[1:]
-            nonzero = axis[np.abs(axis) > tie]
-            if len(nonzero) and nonzero[0] < 0:
-                q[i] = -q[i]
-        elif d < 0:
-            q[i] = -q[i]
+    if len(q) < 2:
+        return q
+    # key i is flipped when it points away from key i-1 as already flipped: its sign is the
+    # previous key's times the sign of their dot (or, at a tie, of the first non-zero component
+    # of the turn's axis), so all the signs are one running product
+    d = np.einsum("ij,ij->i", q[1:], q[:-1])
+    step = np.where(d < 0, -1.0, 1.0)
+    ties = np.flatnonzero(np.abs(d) <= tie)
+    if len(ties):
+        axis = quat_multiply(q[ties + 1], quat_conjugate(q[ties]))[:, 1:]
+        big = np.abs(axis) > tie
+        if not np.all(big.any(axis=1)):
+            raise ValueError("keys must be unit quaternions")
+        first = axis[np.arange(len(ties)), np.argmax(big, axis=1)]
+        step[ties] = np.where(first < 0, -1.0, 1.0)
+    q[1:] *= np.cumprod(step)[:, None]
     return q
 
 

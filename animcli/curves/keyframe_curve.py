@@ -11,6 +11,7 @@ per-segment easing, and pins the end values. A subclass writes only :meth:`_insi
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -20,6 +21,7 @@ from .easing import css_cubic_bezier, ease, is_easing
 from .timeline import fold
 
 Array = NDArray[np.float64]
+NO_OPTIONS: Mapping[str, Any] = MappingProxyType({})  # the options of a key that has none, shared
 CSS_DEFAULT = (0.25, 0.1, 0.25, 1.0)  # CSS's `ease`, the cubic-bezier a key gets without `bezier:`
 
 
@@ -40,7 +42,7 @@ def checked_modes(interp: str | Sequence[str], k: int, table: Mapping[str, Any],
     modes = [interp] * k if isinstance(interp, str) else list(interp)
     if len(modes) != k:
         raise ValueError(f"expected {k} per-key modes, got {len(modes)}")
-    for m in modes:
+    for m in dict.fromkeys(modes):
         if m not in table:
             raise ValueError(f"unknown {what} mode {m!r}")
     return modes
@@ -49,7 +51,10 @@ def checked_modes(interp: str | Sequence[str], k: int, table: Mapping[str, Any],
 def bezier_params(options: Sequence[Mapping[str, Any]], nseg: int) -> Array:
     """``(nseg, 4)``: each segment's ``bezier: [x1, y1, x2, y2]`` (its leaving key's, else CSS's
     ``ease``), for cubic-bezier modes and eases."""
-    rows = [tuple(float(x) for x in options[j].get("bezier", CSS_DEFAULT)) for j in range(max(nseg, 0))]
+    nseg = max(nseg, 0)
+    if nseg and len(set(map(id, options[:nseg]))) == 1:  # one options mapping for every key
+        return np.tile(np.asarray(options[0].get("bezier", CSS_DEFAULT), dtype=np.float64), (nseg, 1))
+    rows = [tuple(float(x) for x in options[j].get("bezier", CSS_DEFAULT)) for j in range(nseg)]
     return np.array(rows, dtype=np.float64).reshape(-1, 4)
 
 
@@ -132,13 +137,14 @@ class KeyframeCurve:
     def _set_eases(self, eases: Sequence[str | None], options: Sequence[Mapping[str, Any]]) -> None:
         """Per-segment easing (the name on each key governs the segment leaving it) and the
         ``bezier: [x1, y1, x2, y2]`` of ``cubic-bezier`` eases."""
-        for e in eases:
+        named = dict.fromkeys(eases)
+        for e in named:
             if e is not None and not is_easing(e):
                 raise ValueError(f"unknown easing {e!r}")
         nseg = len(self.times) - 1
         self._ease_names = sorted({e for e in eases[:-1] if e is not None})
-        self._ease_codes = np.array([-1 if e is None else self._ease_names.index(e) for e in eases[:-1]],
-                                    dtype=np.intp)  # fmt: skip
+        codes = {e: self._ease_names.index(e) if e is not None else -1 for e in named}
+        self._ease_codes = np.fromiter(map(codes.__getitem__, eases[:-1]), dtype=np.intp, count=max(nseg, 0))
         self._css = bezier_params(options, nseg)
 
     def _eased(self, segment: NDArray[np.intp], u: Array) -> tuple[Array, Array]:

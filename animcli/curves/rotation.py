@@ -15,7 +15,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .. import rotations as rot
-from .keyframe_curve import KeyframeCurve, checked_modes
+from .keyframe_curve import NO_OPTIONS, KeyframeCurve, checked_modes
 from .rotation_modes import ROTATION_MODE_TABLE, ROTATION_MODES, TWO_PI, Euler, Mode
 from .timeline import ROTATION_EXTRAPOLATION, Segments, pin_ends, segments
 
@@ -73,7 +73,7 @@ class RotationChannel(KeyframeCurve):
         if len(eases) != k:
             raise ValueError("per-key ease lists must have one entry per key")
         self.eases = eases
-        opts = list(options) if options else [{} for _ in range(k)]
+        opts = list(options) if options else [NO_OPTIONS] * k
         ek = None if euler_keys is None else np.asarray(euler_keys, dtype=np.float64)
         self.shortest, self.euler_keys, self.options = shortest, ek, opts
         self._set_eases(eases, opts)
@@ -84,7 +84,8 @@ class RotationChannel(KeyframeCurve):
             for name in names:
                 self._math[name] = ROTATION_MODE_TABLE[name].math(t, q, order, ek)
             self._names = names
-            self._codes = np.array([names.index(m) for m in self.modes[:-1]], dtype=np.intp)
+            codes = {name: i for i, name in enumerate(names)}
+            self._codes = np.fromiter(map(codes.__getitem__, self.modes[:-1]), dtype=np.intp, count=k - 1)
 
     def with_mode(self, interp: str) -> RotationChannel:
         """The same keys, easing and extrapolation, interpolated by another mode."""

@@ -11,6 +11,7 @@ folding and end pinning are :class:`KeyframeCurve`'s.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from types import MappingProxyType
 from typing import Any
 
 import numpy as np
@@ -19,7 +20,7 @@ from numpy.typing import ArrayLike, NDArray
 from . import slopes as slope_rules
 from .bezier import BezierSegments, bezier_handles
 from .easing import css_cubic_bezier, ease
-from .keyframe_curve import KeyframeCurve, bezier_params, checked_modes
+from .keyframe_curve import NO_OPTIONS, KeyframeCurve, bezier_params, checked_modes
 from .scalar_modes import CUBIC_MODES, SCALAR_MODE_TABLE, SCALAR_MODES
 from .timeline import SCALAR_EXTRAPOLATION, Segments, pin_ends, segments
 
@@ -63,7 +64,7 @@ class ScalarChannel(KeyframeCurve):
         self.values = v.reshape(len(t), -1)
         self.width0 = self.width1 = self.values.shape[1]
         self.modes = checked_modes(interp, len(t), SCALAR_MODE_TABLE, "scalar interpolation")
-        self.options: list[Mapping[str, Any]] = [dict(o) for o in options] if options else [{} for _ in t]
+        self.options = _own_options(options, len(t))
         if len(self.options) != len(t):
             raise ValueError("options must have one mapping per key")
         self._build()
@@ -75,14 +76,16 @@ class ScalarChannel(KeyframeCurve):
         k, dim = p.shape
         nseg = max(k - 1, 0)
         seg_modes = self.modes[:nseg]
-        families = [SCALAR_MODE_TABLE[m].family for m in seg_modes]
+        codes = {m: SCALAR_MODES.index(m) for m in dict.fromkeys(seg_modes)}
+        self._mode_code = np.fromiter(map(codes.__getitem__, seg_modes), dtype=np.intp, count=nseg)
+        families = _FAMILIES[self._mode_code]
         h = np.diff(t)
         self._coef = np.zeros((nseg, 4, dim))  # c0 + c1 s + c2 s² + c3 s³
         self._coef[:, 0] = p[:-1]
-        linear = np.array([f == "linear" for f in families], dtype=bool)
+        linear = families == "linear"
         if np.any(linear):
             self._coef[linear, 1] = (p[1:] - p[:-1])[linear] / h[linear, None]
-        cubic = np.array([f == "cubic" for f in families], dtype=bool)
+        cubic = families == "cubic"
         if np.any(cubic):
             slopes_in, slopes_out = self._cubic_slopes(seg_modes)
             hh = h[cubic, None]
@@ -92,18 +95,17 @@ class ScalarChannel(KeyframeCurve):
             self._coef[cubic, 1] = m0
             self._coef[cubic, 2] = (3 * delta - 2 * m0 - m1) / hh
             self._coef[cubic, 3] = (m0 + m1 - 2 * delta) / (hh * hh)
-        self._special = np.array([f not in ("step", "linear", "cubic") for f in families], dtype=bool)
-        self._mode_code = np.array([SCALAR_MODES.index(m) for m in seg_modes], dtype=np.intp)
+        self._special = ~np.isin(families, ("step", "linear", "cubic"))
         self._css = bezier_params(self.options, nseg)
         self._any_special = bool(np.any(self._special))
-        self._all_linear = all(f == "linear" for f in families)
+        self._all_linear = bool(np.all(families == "linear"))
         self._lengths = h
         self._spans = np.diff(p, axis=0)
         self._one_special = seg_modes[0] if len(set(seg_modes)) == 1 and self._any_special else None
         self._bezier: BezierSegments | None = None
-        if "bezier" in families:
+        if np.any(families == "bezier"):
             cr = slope_rules.catmull_rom(t, p)
-            self._bezier = bezier_handles(t, p, cr, self.options, [f == "bezier" for f in families])
+            self._bezier = bezier_handles(t, p, cr, self.options, families == "bezier")
 
     def _cubic_slopes(self, seg_modes: list[str]) -> tuple[Array, Array]:
         """Incoming and outgoing slopes per key, ``(K, D)`` each: segment i uses the outgoing slope
@@ -111,11 +113,12 @@ class ScalarChannel(KeyframeCurve):
         t, p = self.times, self.values
         s_in = np.zeros_like(p)
         s_out = np.zeros_like(p)
+        names = np.array(seg_modes)
         for mode in sorted(set(seg_modes) & set(CUBIC_MODES)):
             rule = SCALAR_MODE_TABLE[mode].slopes
             assert rule is not None
             mi, mo = rule(t, p, self.options, seg_modes)
-            rows = np.array([m == mode for m in seg_modes])
+            rows = names == mode
             s_out[:-1][rows] = mo[:-1][rows]
             s_in[1:][rows] = mi[1:][rows]
         return s_in, s_out
@@ -230,3 +233,15 @@ class ScalarChannel(KeyframeCurve):
 
 
 __all__ = ["CUBIC_MODES", "SCALAR_MODES", "ScalarChannel"]
+
+
+_FAMILIES = np.array([SCALAR_MODE_TABLE[m].family for m in SCALAR_MODES])  # by mode code
+
+
+def _own_options(options: Sequence[Mapping[str, Any]] | None, k: int) -> list[Mapping[str, Any]]:
+    """The curve's own read-only copy of per-key options: one copy per distinct mapping, so keys
+    that share options (a long imported channel) share one object."""
+    if not options:
+        return [NO_OPTIONS] * k
+    copies: dict[int, Mapping[str, Any]] = {}
+    return [copies.get(id(o)) or copies.setdefault(id(o), MappingProxyType(dict(o))) for o in options]

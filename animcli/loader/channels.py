@@ -19,6 +19,7 @@ from ..curves.timeline import ROTATION_EXTRAPOLATION, SCALAR_EXTRAPOLATION
 from ..errors import ClipWarning
 from ..rotation_forms import ROTATION_FORM_TABLE, Representation
 from . import nodes as N
+from .key_arrays import KeyArrays, key_arrays
 
 CHANNEL_FIELDS = ("type", "interp", "extrapolate", "keys", "order", "shortest", "ease", "bezier",
                   "tension", "continuity", "bias")  # fmt: skip
@@ -26,6 +27,7 @@ SCALAR_KEY_FIELDS = ("t", "v", "interp", *KEY_OPTIONS)
 FORM_BY_KEY = {f.key_field: f for f in ROTATION_FORM_TABLE.values()}
 ROTATION_FORMS = tuple(FORM_BY_KEY)  # the key fields that hold an orientation
 ROTATION_KEY_FIELDS = ("t", "v", *ROTATION_FORMS, "angle", "order", "interp", "ease", "bezier")
+ARRAY_KEY_FIELDS = ("t", "v", *ROTATION_FORMS, "angle", "order")  # what keys read as arrays may hold
 
 
 @dataclass
@@ -35,7 +37,8 @@ class RotationInfo:
     order: str
     euler_keyed: bool
     shortest: bool
-    written_quats: list[tuple[int, np.ndarray]] = field(default_factory=list)
+    written_index: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.intp))  # (n,) key indices
+    written_quats: np.ndarray = field(default_factory=lambda: np.zeros((0, 4)))  # (n, 4) as written, w, x, y, z
 
 
 @dataclass
@@ -54,6 +57,11 @@ def parse_channel(
     m = N.mapping(node, ctx, where, CHANNEL_FIELDS)
     if "keys" not in m:
         raise ctx.error(node, where, "missing 'keys'")
+    arrays = key_arrays(m["keys"], ARRAY_KEY_FIELDS)
+    if arrays is not None:
+        fast = _channel_from_arrays(name, m, arrays, ctx, where, angle_scale, warnings)
+        if fast is not None:
+            return fast
     if isinstance(m["keys"], yaml.MappingNode):
         keys = _columns_to_keys(m["keys"], ctx, f"{where}.keys")
     else:
@@ -76,6 +84,112 @@ def parse_channel(
         if only in m:
             raise ctx.error(m[only], f"{where}.{only}", f"'{only}' applies to rotation channels only")
     return ParsedChannel(_scalar_channel(name, m, keys, ctx, where, kind, warnings))
+
+
+# --- keys read as arrays: the same checks over whole arrays --------------------------------------
+# Each returns ``None`` when a key needs the per-key reader (a refused value, a missing option):
+# that reader then gives the message, with its location, exactly as for any other clip.
+
+
+def _channel_from_arrays(
+    name: str,
+    m: dict[str, yaml.Node],
+    keys: KeyArrays,
+    ctx: N.Ctx,
+    where: str,
+    angle_scale: float,
+    warnings: list[ClipWarning],
+) -> ParsedChannel | None:
+    t = keys.times
+    if not len(t) or not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0):
+        return None
+    kind = N.choice(m["type"], ctx, f"{where}.type", ("scalar", "vector", "rotation"), "channel type") \
+        if "type" in m else None  # fmt: skip
+    forms = [f for f in keys.numbers if f in ROTATION_FORMS]
+    if kind == "rotation" or (kind is None and forms):
+        return _rotation_from_arrays(name, m, keys, forms, ctx, where, angle_scale, warnings)
+    if forms or keys.words or set(keys.numbers) != {"v"}:
+        return None
+    for only in ("order", "shortest", "ease"):
+        if only in m:
+            raise ctx.error(m[only], f"{where}.{only}", f"'{only}' applies to rotation channels only")
+    v = keys.numbers["v"]
+    if v.ndim > 2 or (kind == "vector" and v.ndim != 2) or (kind == "scalar" and v.ndim != 1):
+        return None
+    if not np.all(np.isfinite(v)):
+        return None
+    interp, extrapolate, channel_opts = _scalar_settings(m, ctx, where)
+    if any(f not in channel_opts for f in SCALAR_MODE_TABLE[interp].required) and len(t) > 1:
+        return None
+    curve = ScalarChannel(t, v, interp, extrapolate, [channel_opts] * len(t))
+    width = v.shape[1] if v.ndim == 2 else 1
+    return ParsedChannel(Channel(name, "vector" if v.ndim == 2 else "scalar", curve, width, t, [interp] * len(t)))
+
+
+def _rotation_from_arrays(
+    name: str,
+    m: dict[str, yaml.Node],
+    keys: KeyArrays,
+    forms: list[str],
+    ctx: N.Ctx,
+    where: str,
+    angle_scale: float,
+    warnings: list[ClipWarning],
+) -> ParsedChannel | None:
+    fields = set(keys.numbers)
+    if "v" in fields:
+        if forms:
+            return None
+        forms = ["v"]
+    if len(forms) != 1:
+        return None
+    field = forms[0]
+    form = FORM_BY_KEY["quat" if field == "v" else field]
+    if fields - {field, "angle"} or ("angle" in fields) != (form.name == "axis-angle"):
+        return None
+    interp, extrapolate, channel_order, shortest, channel_ease, channel_css = _rotation_settings(m, ctx, where)
+    order = ""
+    if form.ordered:
+        node = keys.words.get("order")
+        order = channel_order if node is None else str(node.value)
+        if order not in rot.EULER_ORDERS:
+            return None
+    elif keys.words:
+        return None
+    k = len(keys.times)
+    written = keys.numbers[field].reshape(k, -1)
+    if form.name == "axis-angle":
+        written = np.concatenate((written, keys.numbers["angle"].reshape(k, 1)), axis=1)
+    if written.shape[1] != form.width or (channel_ease == "cubic-bezier" and channel_css is None and k > 1):
+        return None
+    clean, needs = form.checked_rows(written)
+    for i in np.flatnonzero(needs).tolist():
+        try:
+            row, note = form.checked(written[i].tolist())
+        except ValueError:
+            return None
+        clean[i] = row
+        if note:
+            node = keys.field_node(field, i)
+            warnings.append(ClipWarning(note, ctx.file, *_mark(node), f"{where}.keys[{i}].{field}"))
+    info = RotationInfo(channel_order, form.continuity == "euler", shortest)
+    mask = np.array(form.angle_mask)
+    numbers = np.where(mask, clean * angle_scale, clean) if mask.any() else clean
+    qa = Representation(form.name, order).to_quat(numbers, 1.0)
+    if form.continuity == "sign":
+        info.written_index, info.written_quats = np.arange(k), qa
+    if not shortest:
+        for i in (np.flatnonzero(np.einsum("ij,ij->i", qa[1:], qa[:-1]) < 0) + 1).tolist():
+            warnings.append(ClipWarning(
+                "more than 180 degrees from the previous key; with 'shortest: false' it turns the long way",
+                ctx.file, *_mark(keys.key_node(i)), f"{where}.keys[{i}]"))  # fmt: skip
+    euler_rows = written if form.ordered and order == channel_order else np.full((k, 3), np.nan)
+    options = [{"bezier": channel_css}] * k if channel_css is not None else None
+    curve = RotationChannel(keys.times, qa, interp, extrapolate, shortest, [channel_ease] * k, channel_order,
+                            euler_rows * angle_scale, options)  # fmt: skip
+    angles = euler_rows if info.euler_keyed else None
+    channel = Channel(name, "rotation", curve, 4, keys.times, [interp] * k, angles)
+    return ParsedChannel(channel, info)
 
 
 def _columns_to_keys(node: yaml.MappingNode, ctx: N.Ctx, where: str) -> list[yaml.Node]:
@@ -155,19 +269,7 @@ def _scalar_channel(
     kind: str | None,
     warnings: list[ClipWarning],
 ) -> Channel:
-    default_interp = DEFAULT_SCALAR_MODE
-    if "interp" in m:
-        default_interp = N.choice(m["interp"], ctx, f"{where}.interp", SCALAR_MODES, "interpolation mode")
-    extrapolate = "constant"
-    if "extrapolate" in m:
-        extrapolate = N.choice(m["extrapolate"], ctx, f"{where}.extrapolate", SCALAR_EXTRAPOLATION, "extrapolation")
-    channel_opts: dict[str, Any] = {}
-    for f in ("tension", "continuity", "bias"):
-        if f in m:
-            channel_opts[f] = N.number(m[f], ctx, f"{where}.{f}")
-    if "bezier" in m:
-        channel_opts["bezier"] = _css(m["bezier"], ctx, f"{where}.bezier")
-
+    default_interp, extrapolate, channel_opts = _scalar_settings(m, ctx, where)
     times: list[float] = []
     values: list[Any] = []
     modes: list[str] = []
@@ -206,6 +308,23 @@ def _scalar_channel(
                for i in range(len(keys))]  # fmt: skip
     curve = ScalarChannel(np.array(times), np.array(values, dtype=np.float64), modes, extrapolate, options)
     return Channel(name, "vector" if dim else "scalar", curve, width, np.array(times), modes)
+
+
+def _scalar_settings(m: dict[str, yaml.Node], ctx: N.Ctx, where: str) -> tuple[str, str, dict[str, Any]]:
+    """A scalar channel's own mode, extrapolation and options (``tension``, ``bezier``, ...)."""
+    default_interp = DEFAULT_SCALAR_MODE
+    if "interp" in m:
+        default_interp = N.choice(m["interp"], ctx, f"{where}.interp", SCALAR_MODES, "interpolation mode")
+    extrapolate = "constant"
+    if "extrapolate" in m:
+        extrapolate = N.choice(m["extrapolate"], ctx, f"{where}.extrapolate", SCALAR_EXTRAPOLATION, "extrapolation")
+    channel_opts: dict[str, Any] = {}
+    for f in ("tension", "continuity", "bias"):
+        if f in m:
+            channel_opts[f] = N.number(m[f], ctx, f"{where}.{f}")
+    if "bezier" in m:
+        channel_opts["bezier"] = _css(m["bezier"], ctx, f"{where}.bezier")
+    return default_interp, extrapolate, channel_opts
 
 
 def _css(node: yaml.Node, ctx: N.Ctx, where: str) -> list[float]:
@@ -302,22 +421,7 @@ def _rotation_channel(
     angle_scale: float,
     warnings: list[ClipWarning],
 ) -> ParsedChannel:
-    for f in ("tension", "continuity", "bias"):
-        if f in m:
-            raise ctx.error(m[f], f"{where}.{f}", f"'{f}' applies to scalar tcb channels only")
-    interp = DEFAULT_ROTATION_MODE
-    if "interp" in m:
-        interp = N.choice(m["interp"], ctx, f"{where}.interp", ROTATION_MODES, "rotation interpolation mode")
-    extrapolate = "constant"
-    if "extrapolate" in m:
-        extrapolate = N.choice(m["extrapolate"], ctx, f"{where}.extrapolate", ROTATION_EXTRAPOLATION,
-                               "rotation extrapolation")  # fmt: skip
-    order = "ZYX"
-    if "order" in m:
-        order = N.choice(m["order"], ctx, f"{where}.order", rot.EULER_ORDERS, "Euler order")
-    shortest = N.boolean(m["shortest"], ctx, f"{where}.shortest") if "shortest" in m else True
-    channel_ease = N.choice(m["ease"], ctx, f"{where}.ease", EASES, "easing") if "ease" in m else None
-    channel_css = _css(m["bezier"], ctx, f"{where}.bezier") if "bezier" in m else None
+    interp, extrapolate, order, shortest, channel_ease, channel_css = _rotation_settings(m, ctx, where)
 
     times: list[float] = []
     key_forms: list[tuple[str, str]] = []
@@ -354,9 +458,9 @@ def _rotation_channel(
         options.append({"bezier": css} if css is not None else {})
     qa = _to_quats(key_forms, key_numbers)
     # the keys written as quaternions, with their written signs, for check's sign-flip warnings
-    info.written_quats = [
-        (i, qa[i]) for i, (f, _) in enumerate(key_forms) if ROTATION_FORM_TABLE[f].continuity == "sign"
-    ]
+    info.written_index = np.array([i for i, (f, _) in enumerate(key_forms)
+                                   if ROTATION_FORM_TABLE[f].continuity == "sign"], dtype=np.intp)  # fmt: skip
+    info.written_quats = qa[info.written_index]
     if not shortest:
         for i in range(1, len(qa)):
             if float(np.dot(qa[i - 1], qa[i])) < 0:
@@ -368,6 +472,29 @@ def _rotation_channel(
     written = np.array(euler_rows) if info.euler_keyed else None
     channel = Channel(name, "rotation", curve, 4, np.array(times), modes, written)
     return ParsedChannel(channel, info)
+
+
+def _rotation_settings(
+    m: dict[str, yaml.Node], ctx: N.Ctx, where: str
+) -> tuple[str, str, str, bool, str | None, list[float] | None]:
+    """A rotation channel's own mode, extrapolation, Euler order, ``shortest``, ease and bezier."""
+    for f in ("tension", "continuity", "bias"):
+        if f in m:
+            raise ctx.error(m[f], f"{where}.{f}", f"'{f}' applies to scalar tcb channels only")
+    interp = DEFAULT_ROTATION_MODE
+    if "interp" in m:
+        interp = N.choice(m["interp"], ctx, f"{where}.interp", ROTATION_MODES, "rotation interpolation mode")
+    extrapolate = "constant"
+    if "extrapolate" in m:
+        extrapolate = N.choice(m["extrapolate"], ctx, f"{where}.extrapolate", ROTATION_EXTRAPOLATION,
+                               "rotation extrapolation")  # fmt: skip
+    order = "ZYX"
+    if "order" in m:
+        order = N.choice(m["order"], ctx, f"{where}.order", rot.EULER_ORDERS, "Euler order")
+    shortest = N.boolean(m["shortest"], ctx, f"{where}.shortest") if "shortest" in m else True
+    channel_ease = N.choice(m["ease"], ctx, f"{where}.ease", EASES, "easing") if "ease" in m else None
+    channel_css = _css(m["bezier"], ctx, f"{where}.bezier") if "bezier" in m else None
+    return interp, extrapolate, order, shortest, channel_ease, channel_css
 
 
 def _mark(node: yaml.Node) -> tuple[int, int]:

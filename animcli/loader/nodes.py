@@ -18,6 +18,7 @@ import yaml
 
 from ..clip import NAME_RE
 from ..errors import ClipError, suggestion
+from . import numeric_runs as R
 
 _Base: type = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 
@@ -78,9 +79,36 @@ def compose(text: str, ctx: Ctx) -> yaml.Node | None:
 
     Nodes are built here from libyaml's event stream rather than by PyYAML's composer: that
     is several times faster for large clips, and it checks tags and nesting depth as it goes.
+    Long lists of numbers and long runs of key lines of one shape are read as arrays first
+    (:mod:`.numeric_runs`); when their placeholders do not all land where the lists stood, the
+    original text is composed instead, so the result is always what YAML reads.
     """
+    fast, tokens = R.substitute(text, _compose_line)
+    if tokens:
+        try:
+            placed = _compose_text(fast, ctx, tokens)
+        except ClipError:
+            placed = None
+        if placed is not None:
+            return placed
+    return _compose_text(text, ctx, None)
+
+
+def _compose_line(line: str) -> yaml.Node | None:
+    """The one item of a block sequence written on one line (``None`` when it is not one)."""
     try:
-        root, aliased = _compose_events(_Loader(text), ctx)
+        root = _compose_text(line, Ctx("<line>"), None)
+    except ClipError:
+        return None
+    if isinstance(root, yaml.SequenceNode) and not root.flow_style and len(root.value) == 1:
+        return root.value[0]  # type: ignore[no-any-return]
+    return None
+
+
+def _compose_text(text: str, ctx: Ctx, tokens: dict[str, R.Block | R.Run] | None) -> yaml.Node | None:
+    """The root node of ``text``; with ``tokens``, ``None`` when a placeholder is out of place."""
+    try:
+        root, aliased, placed = _compose_events(_Loader(text), ctx, tokens)
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         problem = exc.problem or exc.context or "invalid YAML"
@@ -94,12 +122,16 @@ def compose(text: str, ctx: Ctx) -> yaml.Node | None:
                         col=col) from None  # fmt: skip
     except yaml.YAMLError as exc:
         raise ClipError("YAML: " + " ".join(str(exc).split()), file=ctx.file) from None
+    if not placed:
+        return None
     if root is not None and aliased:
         _check_size(root, ctx)
     return root
 
 
-def _compose_events(loader: Any, ctx: Ctx) -> tuple[yaml.Node | None, bool]:
+def _compose_events(
+    loader: Any, ctx: Ctx, tokens: dict[str, R.Block | R.Run] | None
+) -> tuple[yaml.Node | None, bool, bool]:
     events = yaml.events
     scalar, alias = events.ScalarEvent, events.AliasEvent
     seq_start, map_start = events.SequenceStartEvent, events.MappingStartEvent
@@ -113,6 +145,9 @@ def _compose_events(loader: Any, ctx: Ctx) -> tuple[yaml.Node | None, bool]:
     root: yaml.Node | None = None
     documents = 0
     aliased = False
+    seen: set[str] = set()
+    misplaced = False
+    spliced: set[int] = set()
     try:
         while check_event():
             ev = get_event()
@@ -121,12 +156,19 @@ def _compose_events(loader: Any, ctx: Ctx) -> tuple[yaml.Node | None, bool]:
                 tag = ev.tag
                 if tag is None or tag == "!":
                     tag = resolve(scalar_node, ev.value, ev.implicit)
-                node: yaml.Node = scalar_node(tag, ev.value, ev.start_mark, ev.end_mark, style=ev.style)
+                if tokens and not ev.style and ev.value in tokens and tag == str_tag:
+                    node, misplaced = _placeholder(ev, tokens, seen, stack, misplaced)
+                    if type(node) is R.RowsNode:
+                        spliced.add(id(stack[-1][0]))
+                else:
+                    node = scalar_node(tag, ev.value, ev.start_mark, ev.end_mark, style=ev.style)
                 if tag is not str_tag and tag not in STANDARD_TAGS:
                     raise ctx.error(node, "", f"tag {tag!r} is not allowed (plain YAML only)")
             elif kind is seq_end or kind is map_end:
                 done = stack.pop()[0]
                 done.end_mark = ev.end_mark
+                if spliced and id(done) in spliced:
+                    R.splice(done)
                 if not stack:
                     root = done
                 continue
@@ -171,7 +213,27 @@ def _compose_events(loader: Any, ctx: Ctx) -> tuple[yaml.Node | None, bool]:
                 stack.append([node, kind is seq_start, None])
     finally:
         loader.dispose()
-    return root, aliased
+    placed = not tokens or (not misplaced and len(seen) == len(tokens))
+    return root, aliased, placed
+
+
+def _placeholder(ev: Any, tokens: dict[str, R.Block | R.Run], seen: set[str], stack: list[list[Any]],
+                 misplaced: bool) -> tuple[yaml.Node, bool]:  # fmt: skip
+    """The node a placeholder scalar stands for, and whether any placeholder so far is out of
+    place: a block anywhere a value goes (not a mapping key), a run only as a block sequence's
+    entry, each exactly once."""
+    value = ev.value
+    misplaced = misplaced or value in seen
+    seen.add(value)
+    stands_for = tokens[value]
+    frame = stack[-1] if stack else None
+    if isinstance(stands_for, R.Block):
+        if frame is not None and not frame[1] and frame[2] is None:
+            misplaced = True  # a mapping key
+        return R.NumbersNode(stands_for, ev.start_mark, ev.end_mark), misplaced
+    if frame is None or not frame[1] or frame[0].flow_style:
+        misplaced = True
+    return R.RowsNode(stands_for, ev.start_mark), misplaced
 
 
 def _check_size(root: yaml.Node, ctx: Ctx) -> None:

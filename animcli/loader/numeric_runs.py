@@ -1,0 +1,381 @@
+"""Long runs of plain numbers in a clip's text, read as arrays before YAML sees them.
+
+Large clips are mostly numbers: a columnar list ``t: [0, 0.033, ...]`` or ``euler: [[...], ...]``
+(a *block*), or thousands of key lines of one shape such as ``- [0.5, 1.25]`` or
+``- {t: 0.5, quat: [1, 0, 0, 0]}`` (a *run*). Building a YAML event and a node for every number
+is what made such clips slow. :func:`substitute` finds them with byte-level scans, parses their
+numbers in C (``numpy.fromstring``), and puts a short placeholder scalar in their place, padded
+so every line and column after it stays where it was. The composer then turns each placeholder
+into a :class:`NumbersNode` (a block) or a :class:`RowsNode` (a run inside its block sequence).
+
+Both stand in for the nodes YAML would have built: their ``value`` is built on first access,
+with every number's own line and column, so any check that needs single nodes (and every error
+message) sees exactly what YAML gives. Fast paths read ``array`` instead. A placeholder found
+anywhere but where a flow sequence or a sequence entry stood (inside a quoted string, a comment,
+a block scalar, as a mapping key) makes the composer read the original text instead.
+"""
+
+from __future__ import annotations
+
+import itertools
+import re
+import warnings
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import yaml
+
+TOKEN_PREFIX = "_animcli_numbers_"
+MIN_BLOCK = 40  # characters: shorter lists are cheaper through YAML than through a placeholder
+MIN_ROWS = 16  # key lines of one shape before they are read as one run
+MAX_DEPTH = 3  # lists of numbers, of rows, of matrices
+
+_NUMBER_CHARS = b"0123456789.+-eE"
+_DIGITS = frozenset(b"0123456789")
+_TO_NUMBERS = bytes(c if c in _NUMBER_CHARS else 32 for c in range(256))  # everything else a space
+_BLOCK_START = re.compile(r"\[[-+.0-9eE,\[\] \t\r\n]{" + str(MIN_BLOCK - 1) + ",}")
+# after a newline (a literal, which the regex engine scans for fast); a clip's first line is never a key
+_RUN = re.compile(r"\n(( *)- [\[{][^\n]*\n(?:\2- [\[{][^\n]*\n){" + str(MIN_ROWS - 1) + ",})")
+_NUMBER = re.compile(r"(?<![\w.+-])[-+]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][-+]?[0-9]+)?(?![\w.+-])")
+_LIST_TOKEN = re.compile(r"[\[\],]|[^\s\[\],]+")
+
+_IS_NUMBER = np.zeros(256, dtype=bool)
+_IS_NUMBER[list(_NUMBER_CHARS)] = True
+_IS_SEPARATOR = np.zeros(256, dtype=bool)
+_IS_SEPARATOR[list(b"[],")] = True
+
+
+def _numbers(data: bytes) -> np.ndarray | None:
+    """The numbers of ``data`` (separated by anything but number characters), parsed in C and
+    correctly rounded as ``float`` would; ``None`` when one is no number."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        try:
+            return np.fromstring(data.translate(_TO_NUMBERS), sep=" ")  # type: ignore[no-any-return]
+        except (ValueError, DeprecationWarning):
+            return None
+
+
+# --- blocks: one flow list of numbers ---------------------------------------------------------
+
+
+@dataclass
+class Block:
+    """A flow list of numbers at ``text[start:end]``, read as ``array``."""
+
+    text: str
+    start: int
+    end: int
+    array: np.ndarray
+
+
+def _groups(text: str, start: int, stop: int) -> list[tuple[int, int]]:
+    """The top-level bracketed groups ``(start, end)`` in ``text[start:stop]`` (whose characters
+    are all list characters), up to the first bracket that closes one opened before ``start``."""
+    buf = np.frombuffer(text[start:stop].encode("ascii"), dtype=np.uint8)
+    brackets = np.flatnonzero((buf == 91) | (buf == 93))
+    depth = np.cumsum(np.where(buf[brackets] == 91, 1, -1))
+    negative = np.flatnonzero(depth < 0)
+    if len(negative):
+        brackets, depth = brackets[: negative[0]], depth[: negative[0]]
+    closes = np.flatnonzero(depth == 0)
+    opens = np.concatenate(([0], closes[:-1] + 1))
+    return [(start + int(brackets[a]), start + int(brackets[b]) + 1) for a, b in zip(opens.tolist(), closes.tolist(),
+                                                                                       strict=True)]  # fmt: skip
+
+
+def _block_array(raw: bytes) -> np.ndarray | None:
+    """The flow list ``raw`` as an array of depth 1 to 3 with equal-length rows, or ``None`` when
+    it is not such a list (ragged, empty items, a malformed number, deeper nesting)."""
+    buf = np.frombuffer(raw, dtype=np.uint8)
+    is_number = _IS_NUMBER[buf]
+    first = is_number.copy()
+    first[1:] &= ~is_number[:-1]
+    shape_text = np.where(first, np.uint8(ord("n")), buf)[first | _IS_SEPARATOR[buf]].tobytes()
+    levels = len(shape_text) - len(shape_text.lstrip(b"["))
+    if not 1 <= levels <= MAX_DEPTH:
+        return None
+    shape = _shape(shape_text, levels)
+    if shape is None:
+        return None
+    values = _numbers(raw)
+    if values is None or len(values) != int(np.prod(shape)):
+        return None
+    return values.reshape(shape)
+
+
+def _shape(shape_text: bytes, levels: int) -> tuple[int, ...] | None:
+    """The array shape whose flow text (numbers as ``n``, no spaces) is ``shape_text``."""
+    inner = shape_text
+    dims: list[int] = []
+    for _ in range(levels - 1):
+        close = inner.find(b"]")
+        row = inner[inner.rfind(b"[", 0, close) : close + 1]
+        dims.append(row.count(b",") + 1)
+        inner = inner.replace(row, b"n")  # every row of this level is ``row``, or the check fails
+    flat = inner.count(b"n")
+    canonical = _canonical(flat, shape_text, dims)
+    return (flat, *reversed(dims)) if canonical == shape_text else None
+
+
+def _canonical(count: int, shape_text: bytes, dims: list[int]) -> bytes:
+    item = b"n"
+    for width in dims:
+        item = b"[" + b",".join([item] * width) + b"]"
+    return b"[" + b",".join([item] * count) + b"]"
+
+
+def _blocks(text: str, tokens: dict[str, Block | Run]) -> str:
+    pieces: list[str] = []
+    done = 0
+    parsed: dict[str, np.ndarray | None] = {}  # the same list written again (every channel's times)
+    missing = np.zeros(0)
+    for m in _BLOCK_START.finditer(text):
+        for start, end in _groups(text, m.start(), m.end()):
+            if end - start < MIN_BLOCK:
+                continue
+            before = text[start - 1] if start else "\n"
+            if before not in " \t\r\n[{,:" or text[end : end + 1] not in ("", " ", "\t", "\r", "\n", ",", "]", "}"):
+                continue
+            span = text[start:end]
+            array = parsed.get(span, missing)
+            if array is missing:
+                array = parsed[span] = _block_array(span.encode("ascii"))
+            if array is None:
+                continue
+            token = f"{TOKEN_PREFIX}{len(tokens)}"
+            tokens[token] = Block(text, start, end, array)
+            lines = span.count("\n")
+            pad = len(span) - len(token) if not lines else end - (text.rfind("\n", start, end) + 1)
+            line_end = text.find("\n", end)
+            if not text[end : line_end if line_end >= 0 else len(text)].strip():
+                pad = 0  # nothing after it on its line: no column to keep
+            pieces.append(text[done:start])
+            pieces.append(token + "\n" * lines + " " * max(pad, 0))
+            done = end
+    if not pieces:
+        return text
+    pieces.append(text[done:])
+    return "".join(pieces)
+
+
+# --- runs: key lines of one shape ---------------------------------------------------------------
+
+
+@dataclass
+class Run:
+    """``count`` key lines of one shape, the first at ``text[start:]``; ``array (count, m)`` holds
+    their numbers in order, ``template`` is the first line's node (numbers in document order)."""
+
+    text: str
+    start: int
+    line_starts: np.ndarray
+    array: np.ndarray
+    template: yaml.Node
+    number_leaves: int
+
+
+def _runs(text: str, tokens: dict[str, Block | Run], compose_line: Any) -> str:
+    pieces: list[str] = []
+    done = 0
+    for m in _RUN.finditer(text):
+        try:
+            raw = m.group(1).encode("ascii")
+        except UnicodeEncodeError:
+            continue
+        lines = raw.split(b"\n")[:-1]
+        offsets = np.concatenate(([0], np.cumsum([len(x) + 1 for x in lines])))
+        row = 0
+        for _, group in itertools.groupby(line.translate(None, _NUMBER_CHARS) for line in lines):
+            count = sum(1 for _ in group)
+            if count >= MIN_ROWS:
+                a, b = int(offsets[row]), int(offsets[row + count])
+                run = _run(text, m.start(1) + a, raw[a:b], count, offsets[row : row + count] - a, compose_line)
+                if run is not None:
+                    indent = len(m.group(2))
+                    token = f"{TOKEN_PREFIX}{len(tokens)}"
+                    tokens[token] = run
+                    pieces.append(text[done : m.start(1) + a])
+                    pieces.append(" " * indent + "- " + token + "\n" * count)
+                    done = m.start(1) + b
+            row += count
+    if not pieces:
+        return text
+    pieces.append(text[done:])
+    return "".join(pieces)
+
+
+def _run(text: str, start: int, raw: bytes, count: int, line_starts: np.ndarray, compose_line: Any) -> Run | None:
+    tokens = raw.translate(_TO_NUMBERS).split()
+    if len(tokens) % count:
+        return None
+    per = len(tokens) // count
+    first_line = raw[: raw.index(b"\n")].decode("ascii")
+    template = compose_line(first_line)
+    if template is None:
+        return None
+    leaves = [n.value for n in _scalars(template) if is_plain_number(n)]
+    numeric = [i for i in range(per) if _DIGITS.intersection(tokens[i])]
+    if [tokens[i].decode("ascii") for i in numeric] != leaves:
+        return None
+    for i in range(per):  # the other number-character runs (``-``, letters of words) are the same on every line
+        if i not in numeric and len(set(tokens[i::per])) != 1:
+            return None
+    array = np.empty((count, len(numeric)))
+    for j, i in enumerate(numeric):
+        column = _numbers(b" ".join(tokens[i::per]))
+        if column is None or len(column) != count:
+            return None
+        array[:, j] = column
+    return Run(text, start, line_starts.astype(np.int64), array, template, len(numeric))
+
+
+def _scalars(node: yaml.Node) -> list[yaml.ScalarNode]:
+    if isinstance(node, yaml.ScalarNode):
+        return [node]
+    if isinstance(node, yaml.SequenceNode):
+        return [s for item in node.value for s in _scalars(item)]
+    return [s for k, v in node.value for s in (*_scalars(k), *_scalars(v))]
+
+
+def is_plain_number(node: yaml.ScalarNode) -> bool:
+    return not node.style and _NUMBER.fullmatch(str(node.value)) is not None
+
+
+def substitute(text: str, compose_line: Any) -> tuple[str, dict[str, Block | Run]]:
+    """``text`` with its long number lists and key runs replaced by placeholders, and what each
+    placeholder stands for. ``compose_line(line)`` composes one key line (the sequence's item)."""
+    tokens: dict[str, Block | Run] = {}
+    if TOKEN_PREFIX in text:
+        return text, tokens
+    text = _runs(text, tokens, compose_line)
+    text = _blocks(text, tokens)
+    return text, tokens
+
+
+# --- nodes that stand for what YAML would have built -----------------------------------------
+
+
+class NumbersNode(yaml.SequenceNode):  # type: ignore[misc]
+    """A flow list of numbers read as ``array``; ``value`` (its item nodes) is built when asked."""
+
+    def __init__(self, block: Block, start_mark: yaml.Mark, end_mark: yaml.Mark) -> None:
+        self.block = block
+        self.array = block.array
+        self._items: list[yaml.Node] | None = None
+        super().__init__("tag:yaml.org,2002:seq", [], start_mark, end_mark, flow_style=True)
+
+    @property  # type: ignore[override]
+    def value(self) -> list[yaml.Node]:
+        if self._items is None:
+            self._items = _list_nodes(self.block.text, self.block.start, self.block.end, self.start_mark).value
+        return self._items
+
+    @value.setter
+    def value(self, items: list[yaml.Node]) -> None:
+        pass  # the items are the block's
+
+
+def _list_nodes(text: str, start: int, end: int, mark: yaml.Mark) -> yaml.SequenceNode:
+    """The flow list ``text[start:end]`` (its ``[`` at ``mark``) as YAML's nodes, each with its
+    line and column."""
+    seg = text[start:end]
+    stack: list[yaml.SequenceNode] = []
+    root: yaml.SequenceNode | None = None
+    line, last_newline, scanned = mark.line, -1 - mark.column, 0
+    for m in _LIST_TOKEN.finditer(seg):
+        pos = m.start()
+        breaks = seg.count("\n", scanned, pos)
+        if breaks:
+            line += breaks
+            last_newline = seg.rfind("\n", scanned, pos)
+        scanned = pos
+        here = yaml.Mark("<clip>", start + pos, line, pos - last_newline - 1, "", 0)
+        tok = m.group(0)
+        if tok == "[":
+            node = yaml.SequenceNode("tag:yaml.org,2002:seq", [], here, here, flow_style=True)
+            if stack:
+                stack[-1].value.append(node)
+            else:
+                root = node
+            stack.append(node)
+        elif tok == "]":
+            stack.pop().end_mark = here
+        elif tok != ",":
+            stack[-1].value.append(yaml.ScalarNode("tag:yaml.org,2002:str", tok, here, here, style=None))
+    assert root is not None
+    return root
+
+
+class RowsNode(yaml.Node):  # type: ignore[misc]
+    """A run of key lines of one shape inside a block sequence, read as ``array``."""
+
+    def __init__(self, run: Run, start_mark: yaml.Mark) -> None:
+        self.run = run
+        self.array = run.array
+        super().__init__("tag:yaml.org,2002:seq", [], start_mark, start_mark)
+
+    def rows_cached(self) -> list[yaml.Node]:
+        """:meth:`rows`, built once."""
+        if "_rows" not in self.__dict__:
+            self.__dict__["_rows"] = self.rows()
+        return self.__dict__["_rows"]  # type: ignore[no-any-return]
+
+    def rows(self) -> list[yaml.Node]:
+        """The run's key nodes as YAML builds them, each number at its own line and column."""
+        run = self.run
+        first_line = self.start_mark.line
+        out = []
+        for r, offset in enumerate(run.line_starts.tolist()):
+            line_text = run.text[run.start + offset : run.text.index("\n", run.start + offset)]
+            numbers = iter(m for m in _NUMBER.finditer(line_text))
+            out.append(_filled(run.template, numbers, first_line + r))
+        return out
+
+
+def _filled(node: yaml.Node, numbers: Any, line: int) -> yaml.Node:
+    """A copy of a template node (composed from its own line, so its columns are the line's) on
+    line ``line``, its number leaves from ``numbers`` (the number matches of that line)."""
+    mark = yaml.Mark("<clip>", 0, line, node.start_mark.column, "", 0)
+    if isinstance(node, yaml.ScalarNode):
+        if is_plain_number(node):
+            m = next(numbers)
+            here = yaml.Mark("<clip>", 0, line, m.start(), "", 0)
+            return yaml.ScalarNode(node.tag, m.group(0), here, here, style=None)
+        return yaml.ScalarNode(node.tag, node.value, mark, mark, style=node.style)
+    if isinstance(node, yaml.SequenceNode):
+        items = [_filled(item, numbers, line) for item in node.value]
+        return yaml.SequenceNode(node.tag, items, mark, mark, flow_style=node.flow_style)
+    pairs = []
+    for k, v in node.value:
+        key = _filled(k, numbers, line)
+        pairs.append((key, _filled(v, numbers, line)))
+    return yaml.MappingNode(node.tag, pairs, mark, mark, flow_style=getattr(node, "flow_style", None))
+
+
+class SplicedSequenceNode(yaml.SequenceNode):  # type: ignore[misc]
+    """A block sequence holding runs: ``parts`` as composed, ``value`` with every run's rows."""
+
+    parts: list[yaml.Node]
+
+    @property  # type: ignore[override]
+    def value(self) -> list[yaml.Node]:
+        items = self.__dict__.get("_items")
+        if items is None:
+            items = [n for p in self.parts for n in (p.rows_cached() if isinstance(p, RowsNode) else [p])]
+            self.__dict__["_items"] = items
+        return items  # type: ignore[no-any-return]
+
+    @value.setter
+    def value(self, items: list[yaml.Node]) -> None:
+        self.__dict__["parts"] = items
+        self.__dict__.pop("_items", None)
+
+
+def splice(node: yaml.SequenceNode) -> None:
+    """Make the composed block sequence ``node`` (runs among its items) a spliced one in place, so
+    anchors and aliases that hold it see the rows."""
+    parts = node.__dict__.pop("value")
+    node.__class__ = SplicedSequenceNode
+    node.__dict__["parts"] = parts
