@@ -5,7 +5,9 @@ from __future__ import annotations
 import numpy as np
 
 from . import rotations as rot
-from .clip import Clip
+from .clip import Channel, Clip
+from .curves.keyframe_curve import codes_of, distinct
+from .curves.rotation_modes import ROTATION_MODE_TABLE
 from .curves.scalar_modes import CUBIC_MODES, SCALAR_MODE_TABLE
 from .errors import ClipWarning
 
@@ -41,14 +43,36 @@ def clip_warnings(clip: Clip) -> list[ClipWarning]:
     return out
 
 
-def _dense_times(key_times: np.ndarray) -> np.ndarray:
-    """Times that resolve each segment's shape: 64 a segment, fewer for very many keys."""
+def _dense_times(key_times: np.ndarray, segments: np.ndarray | None = None) -> np.ndarray:
+    """Times that resolve each segment's shape: 64 a segment, fewer for very many keys (only in
+    the ``segments`` marked, when given), and the last key."""
     if len(key_times) < 2:
         return key_times.copy()
     per_segment = int(np.clip(MAX_CHECK_SAMPLES // len(key_times), 8, SAMPLES_PER_SEGMENT))
     u = np.linspace(0.0, 1.0, per_segment, endpoint=False)
-    t = (key_times[:-1, None] + np.diff(key_times)[:, None] * u).ravel()
+    starts, lengths = key_times[:-1], np.diff(key_times)
+    if segments is not None:
+        starts, lengths = starts[segments], lengths[segments]
+    t = (starts[:, None] + lengths[:, None] * u).ravel()
     return np.append(t, key_times[-1])
+
+
+def _near_lock(ch: Channel, order: str, singular: np.ndarray) -> np.ndarray | None:
+    """Which segments may come within ``NEAR_LOCK`` of gimbal lock (``None``: all of them). The middle Euler angle moves no more than the orientation does, so a segment on the
+    great arc between its keys (angle θ) stays within θ/2 of a key's middle angle; segments of
+    other modes get twice the angles of it and its neighbours. The rest need no samples."""
+    curve = ch.curve
+    keys = ch.key_times
+    if len(keys) < 3:
+        return None
+    q = curve.quats  # type: ignore[union-attr]
+    key_dist = np.min(np.abs(rot.euler_from_quat(q, order)[:, 1:2] - singular), axis=1)
+    theta = 2 * np.arccos(np.clip(np.einsum("ij,ij->i", q[1:], q[:-1]), -1.0, 1.0))
+    names = distinct(ch.modes[:-1])
+    arc = np.array([ROTATION_MODE_TABLE[m].on_arc for m in names])[codes_of(ch.modes[:-1], names)]
+    around = theta + np.concatenate(([0.0], theta[:-1])) + np.concatenate((theta[1:], [0.0]))
+    reach = np.where(arc, theta / 2, 2 * around)
+    return np.minimum(key_dist[:-1], key_dist[1:]) - reach < 2 * NEAR_LOCK  # type: ignore[no-any-return]
 
 
 def _overshoot(clip: Clip, name: str) -> list[ClipWarning]:
@@ -93,11 +117,11 @@ def _rotation_warnings(clip: Clip, name: str) -> list[ClipWarning]:
                                clip.source, where=f"channels.{name}.keys[{i1}]"))  # fmt: skip
     if info.euler_keyed:
         ch = clip.channels[name]
-        t = _dense_times(ch.key_times)
+        singular = (0.0, np.pi) if info.order[0].lower() == info.order[2].lower() else (-np.pi / 2, np.pi / 2)
+        t = _dense_times(ch.key_times, _near_lock(ch, info.order, np.array(singular)))
         q = ch.curve.sample(t)
         _, lock = rot.euler_from_quat_gimbal(q, info.order)
         mid = rot.euler_from_quat(q, info.order)[:, 1]
-        singular = (0.0, np.pi) if info.order[0].lower() == info.order[2].lower() else (-np.pi / 2, np.pi / 2)
         dist = np.min(np.abs(mid[:, None] - np.array(singular)), axis=1)
         if np.any(lock):
             j = int(np.argmax(lock))

@@ -37,12 +37,30 @@ def checked_times(times: ArrayLike) -> Array:
     return t
 
 
+def distinct(values: Sequence[Any]) -> list[Any]:
+    """The distinct entries of ``values`` in first-seen order; a list of one value repeated (a
+    long imported channel) costs one C-level count, not a Python loop."""
+    if not values:
+        return []
+    if values.count(values[0]) == len(values):
+        return [values[0]]
+    return list(dict.fromkeys(values))
+
+
+def codes_of(values: Sequence[Any], names: Sequence[Any]) -> NDArray[np.intp]:
+    """``(len(values),)``: each entry's index in ``names``."""
+    if len(names) == 1:
+        return np.zeros(len(values), dtype=np.intp)
+    index = {name: i for i, name in enumerate(names)}
+    return np.fromiter(map(index.__getitem__, values), dtype=np.intp, count=len(values))
+
+
 def checked_modes(interp: str | Sequence[str], k: int, table: Mapping[str, Any], what: str) -> list[str]:
     """One mode name per key, each a key of ``table`` (``ValueError`` else)."""
     modes = [interp] * k if isinstance(interp, str) else list(interp)
     if len(modes) != k:
         raise ValueError(f"expected {k} per-key modes, got {len(modes)}")
-    for m in dict.fromkeys(modes):
+    for m in distinct(modes):
         if m not in table:
             raise ValueError(f"unknown {what} mode {m!r}")
     return modes
@@ -52,7 +70,7 @@ def bezier_params(options: Sequence[Mapping[str, Any]], nseg: int) -> Array:
     """``(nseg, 4)``: each segment's ``bezier: [x1, y1, x2, y2]`` (its leaving key's, else CSS's
     ``ease``), for cubic-bezier modes and eases."""
     nseg = max(nseg, 0)
-    if nseg and len(set(map(id, options[:nseg]))) == 1:  # one options mapping for every key
+    if nseg and len(set(map(id, options[:nseg]))) == 1:  # the same options object on every key
         return np.tile(np.asarray(options[0].get("bezier", CSS_DEFAULT), dtype=np.float64), (nseg, 1))
     rows = [tuple(float(x) for x in options[j].get("bezier", CSS_DEFAULT)) for j in range(nseg)]
     return np.array(rows, dtype=np.float64).reshape(-1, 4)
@@ -137,14 +155,16 @@ class KeyframeCurve:
     def _set_eases(self, eases: Sequence[str | None], options: Sequence[Mapping[str, Any]]) -> None:
         """Per-segment easing (the name on each key governs the segment leaving it) and the
         ``bezier: [x1, y1, x2, y2]`` of ``cubic-bezier`` eases."""
-        named = dict.fromkeys(eases)
+        named = distinct(eases)
         for e in named:
             if e is not None and not is_easing(e):
                 raise ValueError(f"unknown easing {e!r}")
         nseg = len(self.times) - 1
-        self._ease_names = sorted({e for e in eases[:-1] if e is not None})
-        codes = {e: self._ease_names.index(e) if e is not None else -1 for e in named}
-        self._ease_codes = np.fromiter(map(codes.__getitem__, eases[:-1]), dtype=np.intp, count=max(nseg, 0))
+        segment_eases = distinct(eases[:-1])
+        self._ease_names = sorted(e for e in segment_eases if e is not None)
+        order = [self._ease_names.index(e) if e is not None else -1 for e in segment_eases]
+        self._ease_codes = np.array(order, dtype=np.intp)[codes_of(eases[:-1], segment_eases)] if nseg > 0 \
+            else np.zeros(0, dtype=np.intp)  # fmt: skip
         self._css = bezier_params(options, nseg)
 
     def _eased(self, segment: NDArray[np.intp], u: Array) -> tuple[Array, Array]:

@@ -15,7 +15,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .. import rotations as rot
-from .keyframe_curve import NO_OPTIONS, KeyframeCurve, checked_modes
+from .keyframe_curve import NO_OPTIONS, KeyframeCurve, checked_modes, codes_of, distinct
 from .rotation_modes import ROTATION_MODE_TABLE, ROTATION_MODES, TWO_PI, Euler, Mode
 from .timeline import ROTATION_EXTRAPOLATION, Segments, pin_ends, segments
 
@@ -80,12 +80,11 @@ class RotationChannel(KeyframeCurve):
         self._math: dict[str, Mode] = {}
         self._codes = np.zeros(max(k - 1, 0), dtype=np.intp)
         if k > 1:
-            names = sorted(set(self.modes[:-1]))
+            names = sorted(distinct(self.modes[:-1]))
             for name in names:
                 self._math[name] = ROTATION_MODE_TABLE[name].math(t, q, order, ek)
             self._names = names
-            codes = {name: i for i, name in enumerate(names)}
-            self._codes = np.fromiter(map(codes.__getitem__, self.modes[:-1]), dtype=np.intp, count=k - 1)
+            self._codes = codes_of(self.modes[:-1], names)
 
     def with_mode(self, interp: str) -> RotationChannel:
         """The same keys, easing and extrapolation, interpolated by another mode."""

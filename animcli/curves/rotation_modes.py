@@ -349,6 +349,7 @@ class RotationMode:
     math: type[Mode]
     help: str
     marker: str = "o"
+    on_arc: bool = False  # every orientation of a segment lies on the great arc between its keys
 
 
 def _table(*entries: RotationMode) -> dict[str, RotationMode]:
@@ -357,11 +358,11 @@ def _table(*entries: RotationMode) -> dict[str, RotationMode]:
 
 # The one place rotation mode names are listed: the loader, check, plot and help read it.
 ROTATION_MODE_TABLE: dict[str, RotationMode] = _table(
-    RotationMode("step", Step, "hold the left key", "s"),
-    RotationMode("slerp", Slerp, "great-arc interpolation at constant angular speed (the default)", "o"),
-    RotationMode("nlerp", Nlerp, "component-wise lerp, then normalise (not constant speed)", "v"),
-    RotationMode("lerp", Nlerp, "the same as nlerp", "v"),
-    RotationMode("axis-angle", AxisAngle, "turn about the fixed axis of R_{i+1} R_i^-1 (slerp's orientations)", "d"),
+    RotationMode("step", Step, "hold the left key", "s", on_arc=True),
+    RotationMode("slerp", Slerp, "great-arc interpolation at constant angular speed (the default)", "o", on_arc=True),
+    RotationMode("nlerp", Nlerp, "component-wise lerp, then normalise (not constant speed)", "v", on_arc=True),
+    RotationMode("lerp", Nlerp, "the same as nlerp", "v", on_arc=True),
+    RotationMode("axis-angle", AxisAngle, "turn about the fixed axis of R_{i+1} R_i^-1 (slerp's orientations)", "d", on_arc=True),
     RotationMode("expmap", Expmap, "lerp of the keys' rotation vectors (Grassia's rule), then exp", "<"),
     RotationMode("euler", Euler, "lerp of Euler angles in the channel's order (written angles kept)", ">"),
     RotationMode("squad", Squad, "Shoemake's spherical quadrangle: C1 at the keys", "D"),

@@ -20,7 +20,7 @@ from numpy.typing import ArrayLike, NDArray
 from . import slopes as slope_rules
 from .bezier import BezierSegments, bezier_handles
 from .easing import css_cubic_bezier, ease
-from .keyframe_curve import NO_OPTIONS, KeyframeCurve, bezier_params, checked_modes
+from .keyframe_curve import NO_OPTIONS, KeyframeCurve, bezier_params, checked_modes, codes_of, distinct
 from .scalar_modes import CUBIC_MODES, SCALAR_MODE_TABLE, SCALAR_MODES
 from .timeline import SCALAR_EXTRAPOLATION, Segments, pin_ends, segments
 
@@ -76,8 +76,8 @@ class ScalarChannel(KeyframeCurve):
         k, dim = p.shape
         nseg = max(k - 1, 0)
         seg_modes = self.modes[:nseg]
-        codes = {m: SCALAR_MODES.index(m) for m in dict.fromkeys(seg_modes)}
-        self._mode_code = np.fromiter(map(codes.__getitem__, seg_modes), dtype=np.intp, count=nseg)
+        names = distinct(seg_modes)
+        self._mode_code = np.array([SCALAR_MODES.index(m) for m in names], dtype=np.intp)[codes_of(seg_modes, names)]
         families = _FAMILIES[self._mode_code]
         h = np.diff(t)
         self._coef = np.zeros((nseg, 4, dim))  # c0 + c1 s + c2 s² + c3 s³
@@ -101,7 +101,7 @@ class ScalarChannel(KeyframeCurve):
         self._all_linear = bool(np.all(families == "linear"))
         self._lengths = h
         self._spans = np.diff(p, axis=0)
-        self._one_special = seg_modes[0] if len(set(seg_modes)) == 1 and self._any_special else None
+        self._one_special = seg_modes[0] if len(names) == 1 and self._any_special else None
         self._bezier: BezierSegments | None = None
         if np.any(families == "bezier"):
             cr = slope_rules.catmull_rom(t, p)
@@ -113,12 +113,11 @@ class ScalarChannel(KeyframeCurve):
         t, p = self.times, self.values
         s_in = np.zeros_like(p)
         s_out = np.zeros_like(p)
-        names = np.array(seg_modes)
-        for mode in sorted(set(seg_modes) & set(CUBIC_MODES)):
+        for mode in sorted(set(distinct(seg_modes)) & set(CUBIC_MODES)):
             rule = SCALAR_MODE_TABLE[mode].slopes
             assert rule is not None
             mi, mo = rule(t, p, self.options, seg_modes)
-            rows = names == mode
+            rows = self._mode_code == SCALAR_MODES.index(mode)
             s_out[:-1][rows] = mo[:-1][rows]
             s_in[1:][rows] = mi[1:][rows]
         return s_in, s_out

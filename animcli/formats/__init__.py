@@ -72,7 +72,7 @@ def _is_text(data: bytes) -> bool:
 READERS: dict[str, Reader] = {
     r.name: r
     for r in (
-        Reader("yaml", (".yaml", ".yml"), "animcli clip, YAML format 1 (JSON is YAML too)",
+        Reader("yaml", (".yaml", ".yml", ".json"), "animcli clip, YAML format 1, or the same clip as JSON",
                "animcli.loader:loads", _is_text),
     )
 }  # fmt: skip

@@ -1,4 +1,4 @@
-"""The clip file (YAML, format 1): the only module that knows the format.
+"""The clip file (YAML format 1, or the same clip as JSON): the only module that knows the format.
 
 ``loads(text)`` returns a :class:`animcli.clip.Clip` or raises :class:`animcli.ClipError` —
 nothing else, whatever the input. It is the ``yaml`` reader of ``animcli.formats``, where
@@ -13,6 +13,7 @@ from typing import Any
 from ..clip import Clip
 from ..errors import ClipError, ClipWarning
 from ..formats import MAX_BYTES
+from . import json_nodes
 from . import nodes as N
 from .channels import ParsedChannel, RotationInfo, parse_channel
 
@@ -50,7 +51,9 @@ def _loads(raw: str | bytes, source: str) -> Clip:
     if "\x00" in text:
         raise ClipError("not a text file (contains NUL bytes)", file=source)
     ctx = N.Ctx(source)
-    root = N.compose(text, ctx)
+    root = json_nodes.compose(text) if json_nodes.looks_like_json(text) else None
+    if root is None:
+        root = N.compose(text, ctx)
     if root is None:
         raise ClipError("empty clip: expected a mapping with 'channels'", file=source, line=1, col=1)
     top = N.mapping(root, ctx, "", TOP_FIELDS)

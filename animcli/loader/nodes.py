@@ -230,7 +230,7 @@ def _placeholder(ev: Any, tokens: dict[str, R.Block | R.Run], seen: set[str], st
     if isinstance(stands_for, R.Block):
         if frame is not None and not frame[1] and frame[2] is None:
             misplaced = True  # a mapping key
-        return R.NumbersNode(stands_for, ev.start_mark, ev.end_mark), misplaced
+        return R.NumbersNode.of_block(stands_for, ev.start_mark, ev.end_mark), misplaced
     if frame is None or not frame[1] or frame[0].flow_style:
         misplaced = True
     return R.RowsNode(stands_for, ev.start_mark), misplaced

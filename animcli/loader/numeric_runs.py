@@ -20,6 +20,7 @@ from __future__ import annotations
 import itertools
 import re
 import warnings
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -34,16 +35,14 @@ MAX_DEPTH = 3  # lists of numbers, of rows, of matrices
 _NUMBER_CHARS = b"0123456789.+-eE"
 _DIGITS = frozenset(b"0123456789")
 _TO_NUMBERS = bytes(c if c in _NUMBER_CHARS else 32 for c in range(256))  # everything else a space
+_TO_N = bytes(110 if c in _NUMBER_CHARS else c for c in range(256))  # every number character an ``n``
+_SPACES = b" \t\r\n"
 _BLOCK_START = re.compile(r"\[[-+.0-9eE,\[\] \t\r\n]{" + str(MIN_BLOCK - 1) + ",}")
 # after a newline (a literal, which the regex engine scans for fast); a clip's first line is never a key
 _RUN = re.compile(r"\n(( *)- [\[{][^\n]*\n(?:\2- [\[{][^\n]*\n){" + str(MIN_ROWS - 1) + ",})")
 _NUMBER = re.compile(r"(?<![\w.+-])[-+]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][-+]?[0-9]+)?(?![\w.+-])")
 _LIST_TOKEN = re.compile(r"[\[\],]|[^\s\[\],]+")
 
-_IS_NUMBER = np.zeros(256, dtype=bool)
-_IS_NUMBER[list(_NUMBER_CHARS)] = True
-_IS_SEPARATOR = np.zeros(256, dtype=bool)
-_IS_SEPARATOR[list(b"[],")] = True
 
 
 def _numbers(data: bytes) -> np.ndarray | None:
@@ -87,43 +86,42 @@ def _groups(text: str, start: int, stop: int) -> list[tuple[int, int]]:
 
 def _block_array(raw: bytes) -> np.ndarray | None:
     """The flow list ``raw`` as an array of depth 1 to 3 with equal-length rows, or ``None`` when
-    it is not such a list (ragged, empty items, a malformed number, deeper nesting)."""
-    buf = np.frombuffer(raw, dtype=np.uint8)
-    is_number = _IS_NUMBER[buf]
-    first = is_number.copy()
-    first[1:] &= ~is_number[:-1]
-    shape_text = np.where(first, np.uint8(ord("n")), buf)[first | _IS_SEPARATOR[buf]].tobytes()
-    levels = len(shape_text) - len(shape_text.lstrip(b"["))
-    if not 1 <= levels <= MAX_DEPTH:
-        return None
-    shape = _shape(shape_text, levels)
+    it is not such a list (ragged, empty items, a malformed number, deeper nesting): its brackets
+    and commas must be exactly those of that shape, every item one number."""
+    brackets = raw.translate(None, _NUMBER_CHARS + _SPACES)
+    shape = _shape(brackets)
     if shape is None:
+        return None
+    items = raw.translate(_TO_N, _SPACES)  # every number character an ``n``
+    if any(gap in items for gap in (b"[,", b",,", b",]", b"[]", b"]n", b"n[")):
         return None
     values = _numbers(raw)
     if values is None or len(values) != int(np.prod(shape)):
-        return None
+        return None  # two numbers in one item, or one that is no number
     return values.reshape(shape)
 
 
-def _shape(shape_text: bytes, levels: int) -> tuple[int, ...] | None:
-    """The array shape whose flow text (numbers as ``n``, no spaces) is ``shape_text``."""
-    inner = shape_text
-    dims: list[int] = []
-    for _ in range(levels - 1):
-        close = inner.find(b"]")
-        row = inner[inner.rfind(b"[", 0, close) : close + 1]
-        dims.append(row.count(b",") + 1)
-        inner = inner.replace(row, b"n")  # every row of this level is ``row``, or the check fails
-    flat = inner.count(b"n")
-    canonical = _canonical(flat, shape_text, dims)
-    return (flat, *reversed(dims)) if canonical == shape_text else None
-
-
-def _canonical(count: int, shape_text: bytes, dims: list[int]) -> bytes:
-    item = b"n"
-    for width in dims:
-        item = b"[" + b",".join([item] * width) + b"]"
-    return b"[" + b",".join([item] * count) + b"]"
+def _shape(brackets: bytes) -> tuple[int, ...] | None:
+    """The array shape whose flow list has these brackets and commas (numbers and spaces left
+    out), or ``None`` when no shape of depth 1 to 3 has exactly them."""
+    levels = len(brackets) - len(brackets.lstrip(b"["))
+    if levels == 1:
+        n = brackets.count(b",") + 1
+        return (n,) if brackets == b"[" + b"," * (n - 1) + b"]" else None
+    if levels == 2:
+        row = brackets[1 : brackets.index(b"]") + 1]
+        rows = brackets.count(b"[") - 1
+        shape: tuple[int, ...] = (rows, row.count(b",") + 1)
+        return shape if brackets == b"[" + b",".join([row] * rows) + b"]" else None
+    if levels == 3:
+        matrix = brackets[1 : brackets.index(b"]]") + 2]
+        row = matrix[1 : matrix.index(b"]") + 1]
+        height = matrix.count(b"[") - 1
+        count = (brackets.count(b"[") - 1) // (height + 1)
+        shape = (count, height, row.count(b",") + 1)
+        good = matrix == b"[" + b",".join([row] * height) + b"]" and brackets == b"[" + b",".join([matrix] * count) + b"]"
+        return shape if good else None
+    return None
 
 
 def _blocks(text: str, tokens: dict[str, Block | Run]) -> str:
@@ -258,23 +256,30 @@ def substitute(text: str, compose_line: Any) -> tuple[str, dict[str, Block | Run
 
 
 class NumbersNode(yaml.SequenceNode):  # type: ignore[misc]
-    """A flow list of numbers read as ``array``; ``value`` (its item nodes) is built when asked."""
+    """A list of numbers read as ``array``; ``value`` (its item nodes, each with its location) is
+    built by ``items()`` when first asked for."""
 
-    def __init__(self, block: Block, start_mark: yaml.Mark, end_mark: yaml.Mark) -> None:
-        self.block = block
-        self.array = block.array
+    def __init__(self, array: np.ndarray, start_mark: Any, end_mark: Any, items: Callable[[], list[yaml.Node]]):
+        self.array = array
+        self._build = items
         self._items: list[yaml.Node] | None = None
         super().__init__("tag:yaml.org,2002:seq", [], start_mark, end_mark, flow_style=True)
+
+    @classmethod
+    def of_block(cls, block: Block, start_mark: yaml.Mark, end_mark: yaml.Mark) -> NumbersNode:
+        """The node of a flow list found in the text (its ``[`` at ``start_mark``)."""
+        return cls(block.array, start_mark, end_mark, lambda: _list_nodes(block.text, block.start, block.end,
+                                                                          start_mark).value)  # fmt: skip
 
     @property  # type: ignore[override]
     def value(self) -> list[yaml.Node]:
         if self._items is None:
-            self._items = _list_nodes(self.block.text, self.block.start, self.block.end, self.start_mark).value
+            self._items = self._build()
         return self._items
 
     @value.setter
     def value(self, items: list[yaml.Node]) -> None:
-        pass  # the items are the block's
+        pass  # the items are built from the source
 
 
 def _list_nodes(text: str, start: int, end: int, mark: yaml.Mark) -> yaml.SequenceNode:
