@@ -58,9 +58,11 @@ def _dense_times(key_times: np.ndarray, segments: np.ndarray | None = None) -> n
 
 
 def _near_lock(ch: Channel, order: str, singular: np.ndarray) -> np.ndarray | None:
-    """Which segments may come within ``NEAR_LOCK`` of gimbal lock (``None``: all of them). The middle Euler angle moves no more than the orientation does, so a segment on the
-    great arc between its keys (angle θ) stays within θ/2 of a key's middle angle; segments of
-    other modes get twice the angles of it and its neighbours. The rest need no samples."""
+    """Which segments may come within ``NEAR_LOCK`` of gimbal lock (``None``: all of them).
+
+    The middle Euler angle moves no more than the orientation does, so a segment on the great arc
+    between its keys (angle θ) stays within θ/2 of a key's middle angle; segments of other modes
+    get twice the angles of it and its neighbours. The rest need no samples."""
     curve = ch.curve
     keys = ch.key_times
     if len(keys) < 3:

@@ -362,7 +362,9 @@ ROTATION_MODE_TABLE: dict[str, RotationMode] = _table(
     RotationMode("slerp", Slerp, "great-arc interpolation at constant angular speed (the default)", "o", on_arc=True),
     RotationMode("nlerp", Nlerp, "component-wise lerp, then normalise (not constant speed)", "v", on_arc=True),
     RotationMode("lerp", Nlerp, "the same as nlerp", "v", on_arc=True),
-    RotationMode("axis-angle", AxisAngle, "turn about the fixed axis of R_{i+1} R_i^-1 (slerp's orientations)", "d", on_arc=True),
+    RotationMode(
+        "axis-angle", AxisAngle, "turn about the fixed axis of R_{i+1} R_i^-1 (slerp's orientations)", "d", on_arc=True
+    ),
     RotationMode("expmap", Expmap, "lerp of the keys' rotation vectors (Grassia's rule), then exp", "<"),
     RotationMode("euler", Euler, "lerp of Euler angles in the channel's order (written angles kept)", ">"),
     RotationMode("squad", Squad, "Shoemake's spherical quadrangle: C1 at the keys", "D"),

@@ -109,9 +109,10 @@ class JsonMark:
 
 
 def _node(value: Any, locator: Locator, path: tuple[int, ...]) -> yaml.Node:
-    mark = JsonMark(locator, path)
+    mark: Any = JsonMark(locator, path)  # read as a yaml.Mark: only line and column are used
     if isinstance(value, _Pairs):
-        pairs = [(yaml.ScalarNode(TAG + "str", k, JsonMark(locator, (*path, i, -1)), None, style='"'),
+        key_marks: list[Any] = [JsonMark(locator, (*path, i, -1)) for i in range(len(value))]
+        pairs = [(yaml.ScalarNode(TAG + "str", k, key_marks[i], None, style='"'),
                   _node(v, locator, (*path, i))) for i, (k, v) in enumerate(value)]  # fmt: skip
         return yaml.MappingNode(TAG + "map", pairs, mark, None, flow_style=True)
     if isinstance(value, list):

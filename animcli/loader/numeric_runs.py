@@ -44,7 +44,6 @@ _NUMBER = re.compile(r"(?<![\w.+-])[-+]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][
 _LIST_TOKEN = re.compile(r"[\[\],]|[^\s\[\],]+")
 
 
-
 def _numbers(data: bytes) -> np.ndarray | None:
     """The numbers of ``data`` (separated by anything but number characters), parsed in C and
     correctly rounded as ``float`` would; ``None`` when one is no number."""
@@ -119,7 +118,8 @@ def _shape(brackets: bytes) -> tuple[int, ...] | None:
         height = matrix.count(b"[") - 1
         count = (brackets.count(b"[") - 1) // (height + 1)
         shape = (count, height, row.count(b",") + 1)
-        good = matrix == b"[" + b",".join([row] * height) + b"]" and brackets == b"[" + b",".join([matrix] * count) + b"]"
+        good = matrix == b"[" + b",".join([row] * height) + b"]"
+        good = good and brackets == b"[" + b",".join([matrix] * count) + b"]"
         return shape if good else None
     return None
 
