@@ -13,7 +13,7 @@ from __future__ import annotations
 import itertools
 import json
 import re
-from json.decoder import JSONDecoder, scanstring
+from json.decoder import JSONDecoder, scanstring  # type: ignore[attr-defined]
 from typing import Any
 
 import numpy as np
