@@ -20,7 +20,7 @@ import animcli
 from animcli.cli.main import main
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
-BASES = [p.read_text() for p in sorted(EXAMPLES.glob("*.yaml"))]
+BASES = [p.read_text() for p in sorted([*EXAMPLES.glob("*.yaml"), *EXAMPLES.glob("*.json")])]
 EXAMPLE_COUNT = int(os.environ.get("ANIMCLI_FUZZ_EXAMPLES", "1000"))
 FOLDER = tempfile.mkdtemp(prefix="animcli-fuzz-")
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import itertools
 import json
+import math
 import re
 from json.decoder import JSONDecoder, scanstring  # type: ignore[attr-defined]
 from typing import Any
@@ -19,11 +20,12 @@ from typing import Any
 import numpy as np
 import yaml
 
-from .numeric_runs import NumbersNode
+from .numeric_runs import MIN_ROWS, NumbersNode, RecordsNode
 
 TAG = "tag:yaml.org,2002:"
 MIN_ARRAY = 16  # numbers in a list before it is kept as an array
 _SPACE = re.compile(r"[ \t\n\r]*")
+_NUMBER_TEXT = re.compile(r"-?[0-9.eE+]+|-?Infinity|NaN")
 _DECODER = JSONDecoder()
 
 
@@ -62,6 +64,11 @@ class Locator:
             line = self.text.count("\n", 0, offset)
             self._found[path] = (line, offset - (self.text.rfind("\n", 0, offset) + 1))
         return self._found[path]
+
+    def number_text(self, path: tuple[int, ...]) -> str:
+        """The number at ``path`` as written."""
+        start = self._offset(path)
+        return _NUMBER_TEXT.match(self.text, start).group(0)  # type: ignore[union-attr]
 
     def _offset(self, path: tuple[int, ...]) -> int:
         text = self.text
@@ -119,6 +126,9 @@ def _node(value: Any, locator: Locator, path: tuple[int, ...]) -> yaml.Node:
         array = _array(value)
         if array is not None:
             return NumbersNode(array, mark, None, lambda: _items(value, locator, path))
+        records = _records(value, locator, path)
+        if records is not None:
+            return RecordsNode(*records, mark, lambda: _items(value, locator, path))
         return yaml.SequenceNode(TAG + "seq", _items(value, locator, path), mark, None, flow_style=True)
     if isinstance(value, str):
         return yaml.ScalarNode(TAG + "str", value, mark, None, style='"')
@@ -126,7 +136,8 @@ def _node(value: Any, locator: Locator, path: tuple[int, ...]) -> yaml.Node:
         return yaml.ScalarNode(TAG + "null", "null", mark, None, style="")
     if isinstance(value, bool):
         return yaml.ScalarNode(TAG + "bool", "true" if value else "false", mark, None, style="")
-    return yaml.ScalarNode(TAG + "str", repr(value), mark, None, style="")  # a number, as its shortest text
+    text = repr(value) if math.isfinite(value) else locator.number_text(path)  # 1e999 is reported as written
+    return yaml.ScalarNode(TAG + "str", text, mark, None, style="")  # a number, as its shortest text
 
 
 def _items(values: list[Any], locator: Locator, path: tuple[int, ...]) -> list[yaml.Node]:
@@ -136,7 +147,30 @@ def _items(values: list[Any], locator: Locator, path: tuple[int, ...]) -> list[y
 _NUMBER_TYPES = {int, float}
 
 
-def _array(values: list[Any]) -> np.ndarray | None:
+def _records(values: list[Any], locator: Locator, path: tuple[int, ...]) -> tuple[dict[str, np.ndarray],
+                                                                                  dict[str, yaml.Node]] | None:  # fmt: skip
+    """A list of objects with the same fields in the same order, each field numbers of one shape
+    (or one text on every object), as arrays; ``None`` otherwise."""
+    if len(values) < MIN_ROWS or set(map(type, values)) != {_Pairs}:
+        return None
+    names = [k for k, _ in values[0]]
+    if len(set(names)) != len(names) or any([k for k, _ in v] != names for v in values):
+        return None
+    numbers: dict[str, np.ndarray] = {}
+    words: dict[str, yaml.Node] = {}
+    for j, name in enumerate(names):
+        column = [v[j][1] for v in values]
+        if set(map(type, column)) == {str} and len(set(column)) == 1:
+            words[name] = _node(column[0], locator, (*path, 0, j))
+            continue
+        array = _array(column, minimum=1)
+        if array is None:
+            return None
+        numbers[name] = array
+    return numbers, words
+
+
+def _array(values: list[Any], minimum: int = MIN_ARRAY) -> np.ndarray | None:
     """A list of numbers, of equal-length lists of them, or of such lists of lists, as an array
     (``None`` for anything else, or fewer than ``MIN_ARRAY`` numbers)."""
     leaves: Any = values
@@ -149,7 +183,7 @@ def _array(values: list[Any]) -> np.ndarray | None:
         leaves = list(itertools.chain.from_iterable(leaves))
     else:
         return None
-    if len(leaves) < MIN_ARRAY:
+    if len(leaves) < minimum:
         return None
     try:
         array = np.array(values, dtype=np.float64)

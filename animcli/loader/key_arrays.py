@@ -27,12 +27,12 @@ class KeyArrays:
     numbers: dict[str, np.ndarray]
     words: dict[str, yaml.Node] = field(default_factory=dict)
     columns: dict[str, yaml.Node] = field(default_factory=dict)  # the columnar form's lists
-    rows: R.RowsNode | None = None  # or the run of key lines
+    keys: yaml.SequenceNode | None = None  # or the list of keys (a run of key lines, JSON records or pairs)
 
     def field_node(self, name: str, i: int) -> yaml.Node:
         """Key ``i``'s node of field ``name`` (built on demand, for a message's location)."""
-        if self.rows is not None:
-            key = self.rows.rows_cached()[i]
+        if self.keys is not None:
+            key = self.keys.value[i]
             if isinstance(key, yaml.SequenceNode):
                 return key.value[0 if name == "t" else 1]  # type: ignore[no-any-return]
             return next(v for k, v in key.value if k.value == name)  # type: ignore[no-any-return]
@@ -40,7 +40,7 @@ class KeyArrays:
 
     def key_node(self, i: int) -> yaml.Node:
         """Key ``i``'s node (its time's node in the columnar form)."""
-        return self.rows.rows_cached()[i] if self.rows is not None else self.field_node("t", i)
+        return self.keys.value[i] if self.keys is not None else self.field_node("t", i)  # type: ignore[no-any-return]
 
 
 def key_arrays(node: yaml.Node, fields: tuple[str, ...]) -> KeyArrays | None:
@@ -49,7 +49,16 @@ def key_arrays(node: yaml.Node, fields: tuple[str, ...]) -> KeyArrays | None:
     if isinstance(node, yaml.MappingNode):
         return _columns(node, fields)
     if type(node) is R.SplicedSequenceNode and len(node.parts) == 1 and type(node.parts[0]) is R.RowsNode:
-        return _rows(node.parts[0], fields)
+        return _rows(node, node.parts[0], fields)
+    if type(node) is R.NumbersNode and node.array.ndim == 2 and node.array.shape[1] == 2:  # [[t, v], ...]
+        return KeyArrays(np.ascontiguousarray(node.array[:, 0]), {"v": np.ascontiguousarray(node.array[:, 1])},
+                         keys=node)  # fmt: skip
+    if type(node) is R.RecordsNode:
+        numbers = dict(node.numbers)
+        times = numbers.pop("t", None)
+        if times is None or times.ndim != 1 or set(numbers) - set(fields) or set(node.words) - {"order"}:
+            return None
+        return KeyArrays(times, numbers, dict(node.words), keys=node)
     return None
 
 
@@ -73,7 +82,7 @@ def _columns(node: yaml.MappingNode, fields: tuple[str, ...]) -> KeyArrays | Non
     return KeyArrays(times, numbers, words, columns)
 
 
-def _rows(rows: R.RowsNode, fields: tuple[str, ...]) -> KeyArrays | None:
+def _rows(node: yaml.SequenceNode, rows: R.RowsNode, fields: tuple[str, ...]) -> KeyArrays | None:
     """A run's template gives each field's columns: ``[t, v]`` or a mapping of fields."""
     template = rows.run.template
     columns = iter(range(rows.run.number_leaves))
@@ -102,7 +111,7 @@ def _rows(rows: R.RowsNode, fields: tuple[str, ...]) -> KeyArrays | None:
     if times is None or times.ndim != 1:
         return None
     contiguous = {k: np.ascontiguousarray(v) for k, v in numbers.items()}
-    return KeyArrays(np.ascontiguousarray(times), contiguous, words, rows=rows)
+    return KeyArrays(np.ascontiguousarray(times), contiguous, words, keys=node)
 
 
 def _leaf_shape(node: yaml.Node) -> tuple[int, ...] | None:

@@ -78,6 +78,8 @@ def _groups(text: str, start: int, stop: int) -> list[tuple[int, int]]:
     if len(negative):
         brackets, depth = brackets[: negative[0]], depth[: negative[0]]
     closes = np.flatnonzero(depth == 0)
+    if not len(closes):
+        return []
     opens = np.concatenate(([0], closes[:-1] + 1))
     return [(start + int(brackets[a]), start + int(brackets[b]) + 1) for a, b in zip(opens.tolist(), closes.tolist(),
                                                                                        strict=True)]  # fmt: skip
@@ -335,27 +337,30 @@ class RowsNode(yaml.Node):  # type: ignore[misc]
         for r, offset in enumerate(run.line_starts.tolist()):
             line_text = run.text[run.start + offset : run.text.index("\n", run.start + offset)]
             numbers = iter(m for m in _NUMBER.finditer(line_text))
-            out.append(_filled(run.template, numbers, first_line + r))
+            out.append(_filled(run.template, numbers, first_line + r, [0]))
         return out
 
 
-def _filled(node: yaml.Node, numbers: Any, line: int) -> yaml.Node:
-    """A copy of a template node (composed from its own line, so its columns are the line's) on
-    line ``line``, its number leaves from ``numbers`` (the number matches of that line)."""
-    mark = yaml.Mark("<clip>", 0, line, node.start_mark.column, "", 0)
+def _filled(node: yaml.Node, numbers: Any, line: int, shift: list[int]) -> yaml.Node:
+    """A copy of a template node (composed from the run's first line, so its columns are that
+    line's) on line ``line``, its number leaves from ``numbers`` (the number matches of that line).
+    ``shift`` holds how far this line's text has moved from the first line's so far (its numbers
+    may be written with more or fewer characters)."""
+    mark = yaml.Mark("<clip>", 0, line, node.start_mark.column + shift[0], "", 0)
     if isinstance(node, yaml.ScalarNode):
         if is_plain_number(node):
             m = next(numbers)
             here = yaml.Mark("<clip>", 0, line, m.start(), "", 0)
+            shift[0] += len(m.group(0)) - len(node.value)
             return yaml.ScalarNode(node.tag, m.group(0), here, here, style=None)
         return yaml.ScalarNode(node.tag, node.value, mark, mark, style=node.style)
     if isinstance(node, yaml.SequenceNode):
-        items = [_filled(item, numbers, line) for item in node.value]
+        items = [_filled(item, numbers, line, shift) for item in node.value]
         return yaml.SequenceNode(node.tag, items, mark, mark, flow_style=node.flow_style)
     pairs = []
     for k, v in node.value:
-        key = _filled(k, numbers, line)
-        pairs.append((key, _filled(v, numbers, line)))
+        key = _filled(k, numbers, line, shift)
+        pairs.append((key, _filled(v, numbers, line, shift)))
     return yaml.MappingNode(node.tag, pairs, mark, mark, flow_style=getattr(node, "flow_style", None))
 
 
@@ -376,6 +381,29 @@ class SplicedSequenceNode(yaml.SequenceNode):  # type: ignore[misc]
     def value(self, items: list[yaml.Node]) -> None:
         self.__dict__["parts"] = items
         self.__dict__.pop("_items", None)
+
+
+class RecordsNode(yaml.SequenceNode):  # type: ignore[misc]
+    """A list of keys that all have the same fields (JSON's ``[{"t": ..., "quat": [...]}, ...]``):
+    ``numbers`` holds each numeric field as an array, ``words`` each text field that is the same
+    on every key (its first node); ``value`` (the key nodes) is built when first asked for."""
+
+    def __init__(self, numbers: dict[str, np.ndarray], words: dict[str, yaml.Node], start_mark: Any,
+                 items: Callable[[], list[yaml.Node]]) -> None:  # fmt: skip
+        self.numbers, self.words = numbers, words
+        self._build = items
+        self._items: list[yaml.Node] | None = None
+        super().__init__("tag:yaml.org,2002:seq", [], start_mark, None, flow_style=True)
+
+    @property  # type: ignore[override]
+    def value(self) -> list[yaml.Node]:
+        if self._items is None:
+            self._items = self._build()
+        return self._items
+
+    @value.setter
+    def value(self, items: list[yaml.Node]) -> None:
+        pass  # the items are built from the source
 
 
 def splice(node: yaml.SequenceNode) -> None:
