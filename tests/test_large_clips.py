@@ -328,8 +328,11 @@ def test_text_that_is_not_json_is_read_as_yaml() -> None:
     assert _error('{"channels": {"x": {"keys": [[0, 1], [1, 2]],}}').startswith("c.yaml:2:1: YAML syntax")
 
 
+ODD_NUMBERS = ["1e5", "-0", "+.5", "5.", "0.1e-3", "123456789012345678901234567890"]
+
+
 @given(st.lists(st.floats(allow_nan=False, allow_infinity=False), min_size=1, max_size=50),
-       st.lists(st.sampled_from(["1e5", "-0", "+.5", "5.", "0.1e-3", "123456789012345678901234567890"]), max_size=5))  # fmt: skip
+       st.lists(st.sampled_from(ODD_NUMBERS), max_size=5))  # fmt: skip
 def test_numbers_parse_as_float_parses_them(values: list[float], odd: list[str]) -> None:
     texts = [repr(v) for v in values] + odd
     parsed = R._numbers(" ".join(texts).encode())

@@ -147,8 +147,10 @@ def _items(values: list[Any], locator: Locator, path: tuple[int, ...]) -> list[y
 _NUMBER_TYPES = {int, float}
 
 
-def _records(values: list[Any], locator: Locator, path: tuple[int, ...]) -> tuple[dict[str, np.ndarray],
-                                                                                  dict[str, yaml.Node]] | None:  # fmt: skip
+Records = tuple[dict[str, np.ndarray], dict[str, yaml.Node]]
+
+
+def _records(values: list[Any], locator: Locator, path: tuple[int, ...]) -> Records | None:
     """A list of objects with the same fields in the same order, each field numbers of one shape
     (or one text on every object), as arrays; ``None`` otherwise."""
     if len(values) < MIN_ROWS or set(map(type, values)) != {_Pairs}:
