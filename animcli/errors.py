@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Iterable
-from dataclasses import dataclass
+from typing import NamedTuple
 
 
 class AnimcliError(Exception):
@@ -55,8 +55,7 @@ class ClipError(AnimcliError):
         return f"{head}: {self.where}: {self.message}" if self.where else f"{head}: {self.message}"
 
 
-@dataclass(frozen=True)
-class ClipWarning:
+class ClipWarning(NamedTuple):
     """Something in a clip that works but is probably not what its author meant."""
 
     message: str

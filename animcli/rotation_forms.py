@@ -12,7 +12,7 @@ entry here.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -75,8 +75,7 @@ def _check_axis_angle(row: list[float]) -> tuple[list[float], str | None]:
     return row, None
 
 
-@dataclass(frozen=True)
-class RotationForm:
+class RotationForm(NamedTuple):
     """One way of writing an orientation. ``angles`` is ``none``, ``all`` or ``last`` (which
     numbers are angles, in the clip's units); ``key`` is its field name in a clip's keys."""
 
@@ -146,8 +145,7 @@ ROTATION_FORM_TABLE: dict[str, RotationForm] = _table(
 FORM_NAMES = tuple(f"{n}:ORDER" if f.ordered else n for n, f in ROTATION_FORM_TABLE.items())
 
 
-@dataclass(frozen=True)
-class Representation:
+class Representation(NamedTuple):
     """A rotation form with its Euler order, as ``--rotations`` and ``convert`` name it:
     ``quat``, ``xyzw``, ``matrix``, ``rotvec``, ``axis-angle``, ``euler:ORDER`` or ``rpy``."""
 

@@ -9,8 +9,6 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterator
-from decimal import Decimal
-from fractions import Fraction
 
 import numpy as np
 from numpy.typing import NDArray
@@ -58,6 +56,8 @@ class TimeGrid:
             steps = span / self.step
         if not math.isfinite(steps) or steps > 1e15:
             # far too many to make; keep the true count for the message
+            from fractions import Fraction
+
             per = Fraction(self.fps) if self.fps is not None else 1 / Fraction(self.step)  # type: ignore[arg-type]
             self.exact_count = int((Fraction(self.end) - Fraction(self.start)) * per) + 1
             return self.exact_count
@@ -131,7 +131,11 @@ class TimeGrid:
     def count_text(self) -> str:
         """The number of times, in words fit for a message (``1,234`` or ``6.0e+309``)."""
         n = self.exact_count if self.exact_count is not None else self.count
-        return f"{n:,}" if n < 10**15 else f"{Decimal(n):.2e}"
+        if n < 10**15:
+            return f"{n:,}"
+        from decimal import Decimal
+
+        return f"{Decimal(n):.2e}"
 
     def __len__(self) -> int:
         return self.count

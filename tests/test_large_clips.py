@@ -15,25 +15,32 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import animcli
+from animcli import loader
 from animcli.checks import clip_warnings
 from animcli.errors import ClipError
 from animcli.loader import channels as channels_module
-from animcli.loader import json_nodes, loads
+from animcli.loader import loads
 from animcli.loader import nodes as N
 from animcli.loader import numeric_runs as R
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 
 
+@pytest.fixture(autouse=True)
+def arrays_for_small_clips(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Read clips of any size as arrays where they qualify (small ones are read node by node)."""
+    monkeypatch.setattr(N, "MIN_TEXT", 0)
+
+
 def slow_loads(text: str, source: str = "<clip>") -> animcli.Clip:
     """The reference: every number a YAML node (no arrays, no JSON parser)."""
-    original_sub, original_json = R.substitute, json_nodes.looks_like_json
+    original_sub, original_json = R.substitute, loader._looks_like_json
     R.substitute = lambda text, compose_line: (text, {})  # type: ignore[assignment]
-    json_nodes.looks_like_json = lambda text: False  # type: ignore[assignment]
+    loader._looks_like_json = lambda text: False  # type: ignore[assignment]
     try:
         return loads(text, source)
     finally:
-        R.substitute, json_nodes.looks_like_json = original_sub, original_json  # type: ignore[assignment]
+        R.substitute, loader._looks_like_json = original_sub, original_json  # type: ignore[assignment]
 
 
 def outcome(load, text: str, source: str = "c.yaml"):  # type: ignore[no-untyped-def]

@@ -6,7 +6,6 @@ import contextlib
 import functools
 import os
 import sys
-import traceback
 from collections.abc import Callable, Iterator
 from typing import IO, Any, TypeVar
 
@@ -44,11 +43,11 @@ def handles_errors(fn: F) -> F:
             return fn(*args, **kwargs)
         except UsageError as exc:  # the same line and exit 2 as click's own usage errors
             if debug:
-                traceback.print_exc()
+                _print_exc()
             raise click.UsageError(str(exc), ctx=click.get_current_context(silent=True)) from None
         except AnimcliError as exc:
             if debug:
-                traceback.print_exc()
+                _print_exc()
             error_line(str(exc))
             sys.exit(exc.exit_code)
         except BrokenPipeError:
@@ -66,7 +65,7 @@ def handles_errors(fn: F) -> F:
             sys.exit(1)
         except Exception as exc:
             if debug:
-                traceback.print_exc()
+                _print_exc()
             error_line(f"internal error: {type(exc).__name__}: {exc} (run with --debug and report it)")
             sys.exit(1)
 
@@ -133,3 +132,9 @@ def progress_bar() -> Callable[[int, int], None] | None:
         sys.stderr.flush()
 
     return show
+
+
+def _print_exc() -> None:
+    import traceback  # only for --debug
+
+    traceback.print_exc()

@@ -11,7 +11,7 @@ already made sign-continuous when ``shortest``), then evaluated for the samples'
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -340,8 +340,7 @@ class Spline(Mode):
         return rot.quat_rotate(rot.quat_multiply(seg.take(self.q[:-1]), rot.quat_from_rotvec(r)), body)
 
 
-@dataclass(frozen=True)
-class RotationMode:
+class RotationMode(NamedTuple):
     """One entry of the rotation mode table: the segment math and what the rest of animcli
     needs to know about it (plot marker, one-line help)."""
 

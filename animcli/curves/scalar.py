@@ -12,17 +12,19 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from types import MappingProxyType
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import slopes as slope_rules
-from .bezier import BezierSegments, bezier_handles
 from .easing import css_cubic_bezier, ease
 from .keyframe_curve import NO_OPTIONS, KeyframeCurve, bezier_params, checked_modes, codes_of, distinct
 from .scalar_modes import CUBIC_MODES, SCALAR_MODE_TABLE, SCALAR_MODES
 from .timeline import SCALAR_EXTRAPOLATION, Segments, pin_ends, segments
+
+if TYPE_CHECKING:
+    from .bezier import BezierSegments
 
 Array = NDArray[np.float64]
 
@@ -104,6 +106,8 @@ class ScalarChannel(KeyframeCurve):
         self._one_special = seg_modes[0] if len(names) == 1 and self._any_special else None
         self._bezier: BezierSegments | None = None
         if np.any(families == "bezier"):
+            from .bezier import bezier_handles
+
             cr = slope_rules.catmull_rom(t, p)
             self._bezier = bezier_handles(t, p, cr, self.options, families == "bezier")
 

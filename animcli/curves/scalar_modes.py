@@ -13,8 +13,8 @@ entry's ``slopes`` function gives); ``bezier`` (time handles, solved for x(s) = 
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
-from typing import Any
+from types import MappingProxyType
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -27,8 +27,7 @@ Array = NDArray[np.float64]
 SlopeRule = Callable[[Array, Array, Sequence[Mapping[str, Any]], Sequence[str]], tuple[Array, Array]]
 
 
-@dataclass(frozen=True)
-class ScalarMode:
+class ScalarMode(NamedTuple):
     """One scalar mode. ``options`` maps each per-key option it reads to its kind: ``slope``
     (value units per second), ``handle`` (``[dt, dv]``), ``number`` or ``css``
     (``[x1, y1, x2, y2]``). ``sides`` says which segment an option on a key belongs to:
@@ -37,7 +36,7 @@ class ScalarMode:
     name: str
     family: str
     help: str
-    options: Mapping[str, str] = field(default_factory=dict)
+    options: Mapping[str, str] = MappingProxyType({})
     overshoots: bool = False
     marker: str = "o"
     slopes: SlopeRule | None = None

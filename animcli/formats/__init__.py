@@ -13,8 +13,7 @@ import importlib
 import os
 import sys
 from collections.abc import Callable
-from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 from ..errors import ClipError, UsageError
 
@@ -27,8 +26,7 @@ def _load(target: str) -> Callable[..., Any]:
     return getattr(importlib.import_module(module), name)  # type: ignore[no-any-return]
 
 
-@dataclass(frozen=True)
-class Reader:
+class Reader(NamedTuple):
     """``read(data: bytes, source: str) -> Clip`` at ``target`` ("module:function"); ``sniff(data)``
     tells it by content (for ``-`` and unknown suffixes)."""
 
@@ -43,8 +41,7 @@ class Reader:
         return _load(self.target)(data, source)  # type: ignore[no-any-return]
 
 
-@dataclass(frozen=True)
-class Writer:
+class Writer(NamedTuple):
     """``kind`` is ``table`` (``write(fh, header, blocks, precision, rows)`` into a text stream) or
     ``animation`` (``write(scene, path, fps, progress)``); ``folder`` writers take a folder path."""
 

@@ -13,7 +13,6 @@ from typing import Any
 from ..clip import Clip
 from ..errors import ClipError, ClipWarning
 from ..formats import MAX_BYTES
-from . import json_nodes
 from . import nodes as N
 from .channels import ParsedChannel, RotationInfo, parse_channel
 
@@ -31,6 +30,11 @@ def loads(text: str | bytes, source: str = "<clip>") -> Clip:
         raise ClipError("document too deeply nested or too large", file=source) from None
     except Exception as exc:  # a bug, but the contract is ClipError only
         raise ClipError(f"could not read the clip ({type(exc).__name__}: {exc})", file=source) from None
+
+
+def _looks_like_json(text: str) -> bool:
+    """Whether ``text`` opens as a JSON object does (then the JSON parser reads it first)."""
+    return text.lstrip(" \t\r\n\ufeff")[:1] == "{"
 
 
 def _decode(text: str | bytes, source: str) -> str:
@@ -51,7 +55,11 @@ def _loads(raw: str | bytes, source: str) -> Clip:
     if "\x00" in text:
         raise ClipError("not a text file (contains NUL bytes)", file=source)
     ctx = N.Ctx(source)
-    root = json_nodes.compose(text) if json_nodes.looks_like_json(text) else None
+    root = None
+    if _looks_like_json(text):
+        from . import json_nodes  # only JSON clips pay for the json module
+
+        root = json_nodes.compose(text)
     if root is None:
         root = N.compose(text, ctx)
     if root is None:

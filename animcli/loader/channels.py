@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import math
+import sys
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import yaml
@@ -19,7 +20,9 @@ from ..curves.timeline import ROTATION_EXTRAPOLATION, SCALAR_EXTRAPOLATION
 from ..errors import ClipWarning
 from ..rotation_forms import ROTATION_FORM_TABLE, Representation
 from . import nodes as N
-from .key_arrays import KeyArrays, key_arrays
+
+if TYPE_CHECKING:
+    from .key_arrays import KeyArrays
 
 CHANNEL_FIELDS = ("type", "interp", "extrapolate", "keys", "order", "shortest", "ease", "bezier",
                   "tension", "continuity", "bias")  # fmt: skip
@@ -57,7 +60,7 @@ def parse_channel(
     m = N.mapping(node, ctx, where, CHANNEL_FIELDS)
     if "keys" not in m:
         raise ctx.error(node, where, "missing 'keys'")
-    arrays = key_arrays(m["keys"], ARRAY_KEY_FIELDS)
+    arrays = _key_arrays(m["keys"])
     if arrays is not None:
         fast = _channel_from_arrays(name, m, arrays, ctx, where, angle_scale, warnings)
         if fast is not None:
@@ -89,6 +92,14 @@ def parse_channel(
 # --- keys read as arrays: the same checks over whole arrays --------------------------------------
 # Each returns ``None`` when a key needs the per-key reader (a refused value, a missing option):
 # that reader then gives the message, with its location, exactly as for any other clip.
+
+
+def _key_arrays(node: yaml.Node) -> KeyArrays | None:
+    if "animcli.loader.numeric_runs" not in sys.modules:
+        return None  # nothing was read as an array (a small clip): no need to import the readers
+    from .key_arrays import key_arrays
+
+    return key_arrays(node, ARRAY_KEY_FIELDS)
 
 
 def _channel_from_arrays(

@@ -29,19 +29,19 @@ _NUMBER_TEXT = re.compile(r"-?[0-9.eE+]+|-?Infinity|NaN")
 _DECODER = JSONDecoder()
 
 
+def _int(text: str) -> int | float:
+    """A JSON integer; ``-0`` stays negative zero, as YAML reads it."""
+    return -0.0 if text == "-0" else int(text)
+
+
 class _Pairs(list):  # type: ignore[type-arg]
     """A JSON object as its (key, value) pairs in order, duplicates kept (YAML refuses them)."""
-
-
-def looks_like_json(text: str) -> bool:
-    """Whether ``text`` opens as a JSON object does."""
-    return text.lstrip(" \t\r\n\ufeff")[:1] == "{"
 
 
 def compose(text: str) -> yaml.Node | None:
     """The clip's root node when ``text`` is JSON, else ``None`` (read it as YAML)."""
     try:
-        value = json.loads(text, object_pairs_hook=_Pairs)
+        value = json.loads(text, object_pairs_hook=_Pairs, parse_int=_int)
     except (json.JSONDecodeError, RecursionError):
         return None
     if not isinstance(value, _Pairs):

@@ -12,15 +12,18 @@ import gc
 import math
 from collections.abc import Iterator
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import yaml
 
 from ..clip import NAME_RE
 from ..errors import ClipError, suggestion
-from . import numeric_runs as R
+
+if TYPE_CHECKING:
+    from . import numeric_runs as R
 
 _Base: type = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+MIN_TEXT = 4096  # characters: a shorter clip is read node by node (fast anyway), and never imports .numeric_runs
 
 MAX_NODES = 2_000_000  # nodes after alias expansion
 MAX_DEPTH = 64
@@ -83,7 +86,11 @@ def compose(text: str, ctx: Ctx) -> yaml.Node | None:
     (:mod:`.numeric_runs`); when their placeholders do not all land where the lists stood, the
     original text is composed instead, so the result is always what YAML reads.
     """
-    fast, tokens = R.substitute(text, _compose_line)
+    tokens = None
+    if len(text) >= MIN_TEXT:
+        from . import numeric_runs
+
+        fast, tokens = numeric_runs.substitute(text, _compose_line)
     if tokens:
         try:
             placed = _compose_text(fast, ctx, tokens)
@@ -148,6 +155,8 @@ def _compose_events(
     seen: set[str] = set()
     misplaced = False
     spliced: set[int] = set()
+    if tokens:
+        from . import numeric_runs as R
     try:
         while check_event():
             ev = get_event()
@@ -222,6 +231,8 @@ def _placeholder(ev: Any, tokens: dict[str, R.Block | R.Run], seen: set[str], st
     """The node a placeholder scalar stands for, and whether any placeholder so far is out of
     place: a block anywhere a value goes (not a mapping key), a run only as a block sequence's
     entry, each exactly once."""
+    from . import numeric_runs as R
+
     value = ev.value
     misplaced = misplaced or value in seen
     seen.add(value)

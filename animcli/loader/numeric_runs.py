@@ -32,16 +32,30 @@ MIN_BLOCK = 40  # characters: shorter lists are cheaper through YAML than throug
 MIN_ROWS = 16  # key lines of one shape before they are read as one run
 MAX_DEPTH = 3  # lists of numbers, of rows, of matrices
 
+
+class _Lazy:
+    """A regular expression compiled when first used (a small clip never needs these)."""
+
+    def __init__(self, pattern: str) -> None:
+        self.pattern = pattern
+        self._compiled: re.Pattern[str] | None = None
+
+    def __getattr__(self, name: str) -> Any:
+        if self._compiled is None:
+            self._compiled = re.compile(self.pattern)
+        return getattr(self._compiled, name)
+
+
 _NUMBER_CHARS = b"0123456789.+-eE"
 _DIGITS = frozenset(b"0123456789")
 _TO_NUMBERS = bytes(c if c in _NUMBER_CHARS else 32 for c in range(256))  # everything else a space
 _TO_N = bytes(110 if c in _NUMBER_CHARS else c for c in range(256))  # every number character an ``n``
 _SPACES = b" \t\r\n"
-_BLOCK_START = re.compile(r"\[[-+.0-9eE,\[\] \t\r\n]{" + str(MIN_BLOCK - 1) + ",}")
+_BLOCK_START = _Lazy(r"\[[-+.0-9eE,\[\] \t\r\n]{" + str(MIN_BLOCK - 1) + ",}")
 # after a newline (a literal, which the regex engine scans for fast); a clip's first line is never a key
-_RUN = re.compile(r"\n(( *)- [\[{][^\n]*\n(?:\2- [\[{][^\n]*\n){" + str(MIN_ROWS - 1) + ",})")
-_NUMBER = re.compile(r"(?<![\w.+-])[-+]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][-+]?[0-9]+)?(?![\w.+-])")
-_LIST_TOKEN = re.compile(r"[\[\],]|[^\s\[\],]+")
+_RUN = _Lazy(r"\n(( *)- [\[{][^\n]*\n(?:\2- [\[{][^\n]*\n){" + str(MIN_ROWS - 1) + ",})")
+_NUMBER = _Lazy(r"(?<![\w.+-])[-+]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][-+]?[0-9]+)?(?![\w.+-])")
+_LIST_TOKEN = _Lazy(r"[\[\],]|[^\s\[\],]+")
 
 
 def _numbers(data: bytes) -> np.ndarray | None:

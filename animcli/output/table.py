@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
@@ -19,8 +20,10 @@ from ..clip import Clip
 from ..curves.rotation import RotationChannel
 from ..errors import ClipError
 from ..rotation_forms import Representation
-from ..skeleton import Skeleton
 from .angle_columns import axis_angle_columns, continuous_rotvecs, continuous_triples
+
+if TYPE_CHECKING:
+    from ..skeleton import Skeleton
 
 Array = NDArray[np.float64]
 
