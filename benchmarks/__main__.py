@@ -2,7 +2,8 @@
 
 Ratios are the peer's time over ours (higher is better); each time is the median of 5 runs
 after a warm-up. Peers are test-only dependencies. Also reports the checks of the
-performance issue that are not ratios (streaming memory, a 200,000-key clip).
+performance issue that are not ratios (streaming memory), and the large-clips issue's limits
+(``python -m benchmarks large`` runs only those).
 """
 
 from __future__ import annotations
@@ -13,7 +14,7 @@ import time
 
 import numpy as np
 
-from . import curves_cases, kinematics_cases, output_cases
+from . import curves_cases, kinematics_cases, large_clip_checks, output_cases
 from .checks import checks
 from .harness import header, row
 
@@ -46,6 +47,10 @@ def main() -> int:
         if not only or "checks" in only:
             print()
             for line in checks(folder):
+                print(line, flush=True)
+        if not only or "large" in only:
+            print()
+            for line in large_clip_checks.checks(folder):
                 print(line, flush=True)
     return 0
 

@@ -1,17 +1,13 @@
-"""The performance issue's checks that are limits, not ratios."""
+"""The performance issue's checks that are limits, not ratios: streaming memory."""
 
 from __future__ import annotations
 
 import os
 import subprocess
 import sys
-import time
 from collections.abc import Iterator
 
-import numpy as np
-
 STREAM_SAMPLES = 20_000_000
-BIG_KEYS = 200_000
 
 
 def checks(folder: str) -> Iterator[str]:
@@ -39,14 +35,3 @@ def checks(folder: str) -> Iterator[str]:
     ok = peak < 300 and rows == STREAM_SAMPLES
     yield (f"streaming: --samples {STREAM_SAMPLES:,} -> {rows:,} rows in {total:.1f} s, first row after "
            f"{first:.2f} s, peak memory {peak:.0f} MB (limit 300 MB) {'ok' if ok else 'MISS'}")  # fmt: skip
-
-    big = os.path.join(folder, "big.yaml")
-    t = np.cumsum(np.random.default_rng(0).uniform(0.01, 0.1, BIG_KEYS))
-    with open(big, "w") as fh:
-        fh.write("channels:\n  x:\n    interp: catmull-rom\n    keys:\n")
-        fh.writelines(f"      - [{float(a)!r}, {float(b)!r}]\n" for a, b in zip(t, np.sin(t), strict=True))
-    cmd = [sys.executable, "-c", "from animcli.cli import main; main()", "check", big]
-    t0 = time.perf_counter()
-    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    took = time.perf_counter() - t0
-    yield f"a clip of {BIG_KEYS:,} keys loads and checks in {took:.2f} s (limit 5 s) {'ok' if took < 5 else 'MISS'}"

@@ -120,9 +120,9 @@ def startup_case(folder: str) -> Case:
     def theirs() -> None:
         subprocess.run(import_cmd, check=True, env=env)
 
-    # a ratio >= 1/1.3 means our start-up is at most 1.3x the bare imports
+    # a ratio >= 1/1.2 means our start-up is at most 1.2x the bare imports
     return Case("start-up: interpolate a 3-key clip", "python -c 'import numpy, yaml, click'", ours, theirs,
-                1 / 1.3, repeats=STARTUP_REPEATS)  # fmt: skip
+                1 / 1.2, repeats=STARTUP_REPEATS)  # fmt: skip
 
 
 def tempdir() -> tempfile.TemporaryDirectory:  # type: ignore[type-arg]
