@@ -1,4 +1,4 @@
-"""animcli against externally authored files of the shared corpus (skipped where it is absent)."""
+"""animcli against externally authored files (the shared corpus, copied into tests/data/corpus)."""
 
 from __future__ import annotations
 
@@ -14,7 +14,6 @@ from scipy.spatial.transform import Rotation, Slerp
 from animcli import RotationChannel, ScalarChannel
 from animcli.skeleton import Joint, Rotate, Skeleton
 
-pytestmark = pytest.mark.skipif(not CORPUS.is_dir(), reason="the shared corpus is not beside this checkout")
 
 AXES = {"Xrotation": "X", "Yrotation": "Y", "Zrotation": "Z"}
 
@@ -126,3 +125,16 @@ def test_gltf_step_and_cubic_translations():
         np.testing.assert_allclose(ours.sample(grid), ref, atol=1e-12, err_msg=f"{anim} {path} {interp}")
         seen.add(interp)
     assert seen == {"STEP", "LINEAR", "CUBICSPLINE"}
+
+
+def test_the_copied_corpus_is_the_one_its_manifest_describes() -> None:
+    """Every file of the manifest is here, byte for byte (its SHA-256), with its provenance."""
+    import hashlib
+
+    manifest = json.loads((CORPUS / "MANIFEST.json").read_text())
+    assert manifest["files"]
+    for entry in manifest["files"]:
+        data = (CORPUS / entry["path"]).read_bytes()
+        assert hashlib.sha256(data).hexdigest() == entry["sha256"], entry["path"]
+        origin = entry.get("copied_from")
+        assert (origin and origin["repo"] and origin["license"]) or entry.get("generated"), entry["path"]
