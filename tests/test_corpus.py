@@ -137,4 +137,4 @@ def test_the_copied_corpus_is_the_one_its_manifest_describes() -> None:
         data = (CORPUS / entry["path"]).read_bytes()
         assert hashlib.sha256(data).hexdigest() == entry["sha256"], entry["path"]
         origin = entry.get("copied_from")
-        assert (origin and origin["repo"] and origin["license"]) or entry.get("generated"), entry["path"]
+        assert (origin and origin["repo"] and origin["snapshot_commit"]) or entry.get("generated"), entry["path"]
