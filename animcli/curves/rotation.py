@@ -16,7 +16,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .. import rotations as rot
 from .keyframe_curve import NO_OPTIONS, KeyframeCurve, checked_modes, codes_of, distinct
-from .rotation_modes import ROTATION_MODE_TABLE, ROTATION_MODES, TWO_PI, Euler, Mode
+from .rotation_modes import ROTATION_MODE_TABLE, ROTATION_MODES, TWO_PI, Euler, Mode, catmull_rom_tangents
 from .timeline import ROTATION_EXTRAPOLATION, Segments, pin_ends, segments
 
 Array = NDArray[np.float64]
@@ -64,6 +64,7 @@ class RotationChannel(KeyframeCurve):
             raise ValueError("quaternions must be finite")
         rot.check_euler_order(order)
         q = rot.quat_normalize(q)
+        written = q
         if shortest:
             q = rot.quat_shortest_path(q)
         k = len(t)
@@ -82,7 +83,11 @@ class RotationChannel(KeyframeCurve):
         if k > 1:
             names = sorted(distinct(self.modes[:-1]))
             for name in names:
-                self._math[name] = ROTATION_MODE_TABLE[name].math(t, q, order, ek)
+                math = ROTATION_MODE_TABLE[name].math
+                if math.uses_written_keys:
+                    self._math[name] = math(t, written, order, ek, tangents=_tangents(t, written, opts))  # type: ignore[call-arg]
+                else:
+                    self._math[name] = math(t, q, order, ek)
             self._names = names
             self._codes = codes_of(self.modes[:-1], names)
 
@@ -175,6 +180,19 @@ class RotationChannel(KeyframeCurve):
             e = self._key_angles()
             return pin_ends(out, t, times, e[0], e[-1], seg, False, hold_ends)
         return pin_ends(out, t, times, q[0], q[-1], seg, order == RATE, hold_ends)
+
+
+def _tangents(t: Array, q: Array, options: Sequence[Mapping[str, Any]]) -> tuple[Array, Array]:
+    """Per-key in and out tangents ``(K, 4)`` (w, x, y, z per second) from the keys' ``in`` and
+    ``out`` options; a key without one gets the central difference of its neighbours."""
+    default = catmull_rom_tangents(t, q)
+    tin, tout = default.copy(), default.copy()
+    for k, o in enumerate(options):
+        if "in" in o:
+            tin[k] = o["in"]
+        if "out" in o:
+            tout[k] = o["out"]
+    return tin, tout
 
 
 def _segment_math(math: Mode, order: int, seg: Segments, u: Array) -> Array:

@@ -49,7 +49,11 @@ def blend(p: Array, s: Array, h: Array) -> Array:
 
 
 class Mode:
-    """Base: holds the keys; subclasses write one segment's math."""
+    """Base: holds the keys; subclasses write one segment's math. A mode that ``uses_written_keys``
+    is built from the keys with their written signs (not made sign-continuous) and per-key
+    tangents."""
+
+    uses_written_keys = False
 
     def __init__(self, times: Array, quats: Array, order: str = "ZYX", euler_keys: Array | None = None) -> None:
         self.times = times
@@ -340,6 +344,65 @@ class Spline(Mode):
         return rot.quat_rotate(rot.quat_multiply(seg.take(self.q[:-1]), rot.quat_from_rotvec(r)), body)
 
 
+class Hermite(Mode):
+    """glTF's CUBICSPLINE for rotations: a cubic Hermite of the quaternions' components with
+    per-key in and out tangents (``(K, 4)`` each, w, x, y, z per second), then normalised.
+    The keys are used with their written signs (``written``), as the file stores them."""
+
+    uses_written_keys = True
+
+    def __init__(self, times: Array, quats: Array, order: str = "ZYX", euler_keys: Array | None = None,
+                 tangents: tuple[Array, Array] | None = None) -> None:  # fmt: skip
+        super().__init__(times, quats, order, euler_keys)
+        h = np.diff(times)[:, None]
+        tin, tout = tangents if tangents is not None else (catmull_rom_tangents(times, quats),) * 2
+        self.m0 = tout[:-1] * h  # per unit u
+        self.m1 = tin[1:] * h
+
+    def _parts(self, seg: Segments, u: Array) -> tuple[Array, Array]:
+        u2 = u * u
+        u3 = u2 * u
+        q0, q1, m0, m1 = seg.take(self.q[:-1]), seg.take(self.q[1:]), seg.take(self.m0), seg.take(self.m1)
+        p = (
+            _col(2 * u3 - 3 * u2 + 1) * q0
+            + _col(u3 - 2 * u2 + u) * m0
+            + _col(3 * u2 - 2 * u3) * q1
+            + _col(u3 - u2) * m1
+        )
+        dp = (
+            _col(6 * u2 - 6 * u) * q0
+            + _col(3 * u2 - 4 * u + 1) * m0
+            + _col(6 * u - 6 * u2) * q1
+            + _col(3 * u2 - 2 * u) * m1
+        )
+        return p, dp
+
+    def value(self, seg: Segments, u: Array) -> Array:
+        """The normalised Hermite quaternions ``(M, 4)``."""
+        p, _ = self._parts(seg, u)
+        return rot.quat_normalize(p)
+
+    def rate(self, seg: Segments, u: Array) -> Array:
+        """``2 · vec(q̇ q*)`` of the normalised curve ``(M, 3)`` (radians per unit ``u``)."""
+        p, dp = self._parts(seg, u)
+        n = np.sqrt(np.einsum("ij,ij->i", p, p))[:, None]
+        q = p / n
+        dq = (dp - q * np.einsum("ij,ij->i", q, dp)[:, None]) / n
+        return 2.0 * rot.quat_multiply(dq, rot.quat_conjugate(q))[:, 1:]
+
+
+def catmull_rom_tangents(times: Array, values: Array) -> Array:
+    """Per-key slopes ``(K, D)`` per second: central differences, one-sided at the ends."""
+    k = len(times)
+    if k < 2:
+        return np.zeros_like(values)
+    m = np.empty_like(values)
+    m[1:-1] = (values[2:] - values[:-2]) / (times[2:] - times[:-2])[:, None]
+    m[0] = (values[1] - values[0]) / (times[1] - times[0])
+    m[-1] = (values[-1] - values[-2]) / (times[-1] - times[-2])
+    return m
+
+
 class RotationMode(NamedTuple):
     """One entry of the rotation mode table: the segment math and what the rest of animcli
     needs to know about it (plot marker, one-line help)."""
@@ -368,6 +431,9 @@ ROTATION_MODE_TABLE: dict[str, RotationMode] = _table(
     RotationMode("euler", Euler, "lerp of Euler angles in the channel's order (written angles kept)", ">"),
     RotationMode("squad", Squad, "Shoemake's spherical quadrangle: C1 at the keys", "D"),
     RotationMode("spline", Spline, "C2 rotation spline (SciPy's RotationSpline)", "^"),
+    RotationMode(
+        "hermite", Hermite, "glTF CUBICSPLINE: cubic Hermite of the quaternion with in/out tangents, normalised", "P"
+    ),
 )
 ROTATION_MODES = tuple(ROTATION_MODE_TABLE)
 DEFAULT_ROTATION_MODE = "slerp"

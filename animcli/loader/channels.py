@@ -29,7 +29,7 @@ CHANNEL_FIELDS = ("type", "interp", "extrapolate", "keys", "order", "shortest", 
 SCALAR_KEY_FIELDS = ("t", "v", "interp", *KEY_OPTIONS)
 FORM_BY_KEY = {f.key_field: f for f in ROTATION_FORM_TABLE.values()}
 ROTATION_FORMS = tuple(FORM_BY_KEY)  # the key fields that hold an orientation
-ROTATION_KEY_FIELDS = ("t", "v", *ROTATION_FORMS, "angle", "order", "interp", "ease", "bezier")
+ROTATION_KEY_FIELDS = ("t", "v", *ROTATION_FORMS, "angle", "order", "interp", "ease", "bezier", "in", "out")
 ARRAY_KEY_FIELDS = ("t", "v", *ROTATION_FORMS, "angle", "order")  # what keys read as arrays may hold
 
 
@@ -460,13 +460,25 @@ def _rotation_channel(
         css = _css(extra["bezier"], ctx, f"{kw}.bezier") if "bezier" in extra else channel_css
         if e == "cubic-bezier" and css is None and i < len(keys) - 1:
             raise ctx.error(key, kw, "ease: cubic-bezier needs 'bezier: [x1, y1, x2, y2]' on the key or the channel")
+        opts: dict[str, Any] = {"bezier": css} if css is not None else {}
+        for side in ("in", "out"):
+            if side in extra:
+                opts[side] = N.numbers(extra[side], ctx, f"{kw}.{side}", 4)
         times.append(t)
         key_forms.append(form)
         key_numbers.append(values)
         euler_rows.append(euler)
         modes.append(mode)
         eases.append(e)
-        options.append({"bezier": css} if css is not None else {})
+        options.append(opts)
+    for i, o in enumerate(options):
+        for side, seg in (("in", modes[i - 1] if i > 0 else None), ("out", modes[i] if i < len(modes) - 1 else None)):
+            if side in o and seg != "hermite":
+                where_ = f"{where}.keys[{i}].{side}"
+                node = N.mapping(keys[i], ctx, where_)[side]
+                raise ctx.error(node, where_, f"'{side}' (a quaternion tangent, w, x, y, z per second) is an option of "
+                                f"hermite segments, and the segment {'arriving at' if side == 'in' else 'leaving'} "
+                                f"this key is {seg or 'none'}")  # fmt: skip
     qa = _to_quats(key_forms, key_numbers)
     # the keys written as quaternions, with their written signs, for check's sign-flip warnings
     info.written_index = np.array([i for i, (f, _) in enumerate(key_forms)
