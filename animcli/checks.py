@@ -25,6 +25,7 @@ def summary(clip: Clip) -> list[str]:
         kind = f"vector of {ch.dim}" if ch.kind == "vector" else ch.kind
         lines.append(f"  {name}: {kind}, {len(ch.key_times)} key(s) from {ch.key_times[0]:g} to "
                      f"{ch.key_times[-1]:g} s, {', '.join(modes)}")  # fmt: skip
+    lines += [f"  {line}" for line in clip.contents]
     if clip.skeleton is not None:
         sk = clip.skeleton
         roots = [j.name for j in sk.joints if j.parent < 0]

@@ -54,6 +54,7 @@ class Clip:
     skeleton: Skeleton | None = None
     render: dict[str, Any] = field(default_factory=dict)
     rotation_info: dict[str, Any] = field(default_factory=dict)
+    contents: list[str] = field(default_factory=list)  # what else the source file holds (a glTF file's animations)
 
     @property
     def angle_scale(self) -> float:

@@ -50,7 +50,8 @@ class Shape:
 @dataclass
 class Rotate:
     """A joint's rotation: ``angle`` (about z), ``channel`` (a rotation channel), ``euler``
-    (three values and an order) or ``axis`` (three values) with ``angle``."""
+    (three values and an order), ``axis`` (three values) with ``angle``, or ``quat`` (a constant
+    unit quaternion w, x, y, z, as imported files give it)."""
 
     kind: str = "none"
     channel: str = ""
@@ -213,6 +214,8 @@ def _rotation(r: Rotate, samples: Mapping[str, Array], frames: int, scale: float
         return [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
     if r.kind == "channel":
         return _matrix_entries(samples[r.channel])
+    if r.kind == "quat":  # a constant unit quaternion w, x, y, z
+        return _matrix_entries(np.array([r.values], dtype=np.float64))
     if r.kind == "angle":
         return _about_z(_scalar(r.angle, samples, frames) * scale)
     if r.kind == "euler":

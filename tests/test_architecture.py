@@ -39,15 +39,26 @@ def help_text(*command: str) -> str:
     return " ".join(invoke(*command, "--help").output.split())
 
 
+GLTF_SAMPLES = Path(__file__).resolve().parent / "data" / "corpus" / "gltf"
+
+
+def _sample(reader: str, suffix: str) -> bytes:
+    """A file each reader reads, for each of its suffixes."""
+    if reader == "gltf":
+        name = "BoxAnimated/BoxAnimated.glb" if suffix == ".glb" else "AnimatedTriangle/AnimatedTriangle.embedded.gltf"
+        return (GLTF_SAMPLES / name).read_bytes()
+    return CLIP.encode()
+
+
 @pytest.mark.parametrize("name", list(READERS))
 def test_every_reader_is_listed_and_reads_by_suffix_and_by_content(name, tmp_path):
     reader = READERS[name]
     assert name in help_text() and all(s in help_text() for s in reader.suffixes)
     for suffix in reader.suffixes:
         p = tmp_path / f"clip{suffix}"
-        p.write_text(CLIP)
+        p.write_bytes(_sample(name, suffix))
         assert invoke("check", str(p)).exit_code == 0
-    assert invoke("check", "-", input=CLIP).exit_code == 0  # told by its content
+        assert invoke("check", "-", input=_sample(name, suffix)).exit_code == 0  # told by its content
 
 
 @pytest.mark.parametrize("name", [w.name for w in WRITERS.values() if w.kind == "table"])

@@ -5,7 +5,6 @@ from __future__ import annotations
 import json
 
 import numpy as np
-import pytest
 from conftest import same_rotation
 from corpus_readers import CORPUS, gltf_accessor, read_bvh, read_gltf
 from scipy.interpolate import CubicHermiteSpline
@@ -13,7 +12,6 @@ from scipy.spatial.transform import Rotation, Slerp
 
 from animcli import RotationChannel, ScalarChannel
 from animcli.skeleton import Joint, Rotate, Skeleton
-
 
 AXES = {"Xrotation": "X", "Yrotation": "Y", "Zrotation": "Z"}
 

@@ -79,11 +79,18 @@ def _quiet_stdout() -> None:
         os.dup2(devnull, sys.stdout.fileno())
 
 
-def read_clip(path: str) -> Clip:
-    """Any readable source (a path, or ``-`` for standard input, told by its content) as a clip."""
+def read_clip(path: str, animation: str | None = None) -> Clip:
+    """Any readable source (a path, or ``-`` for standard input, told by its content) as a clip;
+    ``animation`` picks one of a glTF file's animations."""
     from ..formats import read_clip as read
 
-    return read(path)
+    return read(path, animation=animation)
+
+
+def animation_option(fn: Callable[..., Any]) -> Callable[..., Any]:
+    """``--animation NAME|INDEX``: which animation of a glTF file (default: the first)."""
+    return click.option("--animation", metavar="NAME|INDEX", default=None,
+                        help="Which animation of a glTF file to read (its name or index; default 0).")(fn)  # fmt: skip
 
 
 def pick_channels(available: list[str], text: str | None) -> list[str]:

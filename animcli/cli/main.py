@@ -12,7 +12,16 @@ from ..curves.rotation_modes import ROTATION_MODE_TABLE
 from ..curves.scalar_modes import SCALAR_MODE_TABLE
 from ..formats import READERS, writers
 from ..rotation_forms import FORM_NAMES, ROTATION_FORM_TABLE, Representation
-from .common import check_output_target, handles_errors, pick_channels, progress_bar, read_clip, text_output, warn
+from .common import (
+    animation_option,
+    check_output_target,
+    handles_errors,
+    pick_channels,
+    progress_bar,
+    read_clip,
+    text_output,
+    warn,
+)
 from .options import NumberList, channels_option, max_option, rotations_option, size_option, time_range_options
 
 MAX_GRID = 10_000_000
@@ -73,11 +82,12 @@ def cli() -> None:
 @click.option("--precision", type=click.IntRange(1, 17), metavar="DIGITS",
               help="Significant digits (default: shortest exact round trip).")  # fmt: skip
 @max_option("--max-samples", MAX_GRID, "Refuse --fps/--step grids longer than this (explicit --samples are trusted).")
+@animation_option
 @handles_errors
 def interpolate(clip: str, output: str | None, fps: float | None, step: float | None, samples: int | None,
                 times: list[float] | None, start: float | None, end: float | None, channels: str | None,
                 rep: Representation, joints: bool, derivative: bool, fmt: str | None, precision: int | None,
-                max_samples: int) -> None:  # fmt: skip
+                max_samples: int, animation: str | None) -> None:  # fmt: skip
     """Sample a clip's channels to CSV, TSV or JSON.
 
     \b
@@ -98,7 +108,7 @@ def interpolate(clip: str, output: str | None, fps: float | None, step: float | 
     TimeGrid.check_flags(fps=fps, step=step, samples=samples, times=times, start=start, end=end)
     check_output_target(output, [clip])
     writer = writer_for(output, "table", fmt)
-    loaded = read_clip(clip)
+    loaded = read_clip(clip, animation)
     names = pick_channels(list(loaded.channels), channels)
     grid = TimeGrid.for_clip(loaded.start, loaded.end, loaded.fps, fps=fps, step=step, samples=samples,
                              times=times, start=start, end=end, max_samples=max_samples)  # fmt: skip
@@ -109,14 +119,16 @@ def interpolate(clip: str, output: str | None, fps: float | None, step: float | 
 
 @cli.command()
 @click.argument("clip", metavar="CLIP")
+@animation_option
 @handles_errors
-def check(clip: str) -> None:
+def check(clip: str, animation: str | None) -> None:
     """Validate a clip; print a summary and warnings. Exit 0 if it is usable, 1 if not.
 
     \b
     Examples:
       animcli check arm.yaml
       cat arm.yaml | animcli check -
+      animcli check character.glb --animation Walk    # lists every animation of a glTF file
 
     Warnings: cubic channels that overshoot their keys (pchip does not), keys that were
     renormalised or projected, Euler-keyed orientations passing through gimbal lock, keys
@@ -124,7 +136,7 @@ def check(clip: str) -> None:
     """
     from ..checks import clip_warnings, summary
 
-    loaded = read_clip(clip)
+    loaded = read_clip(clip, animation)
     for line in summary(loaded):
         click.echo(line)
     for w in clip_warnings(loaded):
@@ -177,9 +189,10 @@ def convert(source: str, target: str, values: tuple[float, ...], radians: bool, 
 @click.option("--velocity", is_flag=True, help="Add speed panels (|angular velocity| for rotations).")
 @click.option("--sphere", is_flag=True, help="Draw each rotation's path of R·x on the unit sphere.")
 @size_option("Picture size in pixels (default 1000 wide, 190 per panel).")
+@animation_option
 @handles_errors
 def plot(source: str, output: str, channels: str | None, rep: Representation, compare: str | None, velocity: bool,
-         sphere: bool, size: tuple[int, int] | None) -> None:  # fmt: skip
+         sphere: bool, size: tuple[int, int] | None, animation: str | None) -> None:  # fmt: skip
     """Plot channels over time, with the keys marked, from a clip or a sample table.
 
     \b
@@ -200,7 +213,7 @@ def plot(source: str, output: str, channels: str | None, rep: Representation, co
     plot_format(output)
     modes = [m.strip() for m in compare.split(",") if m.strip()] if compare else None
     check_output_target(output, [source])
-    data = plot_source(source, lambda names: pick_channels(names, channels), rep, velocity, sphere, modes)
+    data = plot_source(source, lambda names: pick_channels(names, channels), rep, velocity, sphere, modes, animation)
     for w in data.warnings:
         warn(w)
     draw(data, output, size)
@@ -216,9 +229,10 @@ def plot(source: str, output: str, channels: str | None, rep: Representation, co
 @click.option("--camera", type=NumberList(2, "AZ,EL in degrees"), metavar="AZ,EL",
               help="3D camera azimuth and elevation in degrees (default -60,30).")  # fmt: skip
 @max_option("--max-frames", MAX_FRAMES, "Refuse animations longer than this.")
+@animation_option
 @handles_errors
 def render(clip: str, output: str, fps: float | None, size: tuple[int, int] | None, start: float | None,
-           end: float | None, camera: list[float] | None, max_frames: int) -> None:  # fmt: skip
+           end: float | None, camera: list[float] | None, max_frames: int, animation: str | None) -> None:  # fmt: skip
     """Animate the clip's skeleton (or its rotation channels as boxes) to a GIF or PNG frames.
 
     \b
@@ -244,7 +258,7 @@ def render(clip: str, output: str, fps: float | None, size: tuple[int, int] | No
         from ..formats.png_frames import check_frames_folder
 
         check_frames_folder(output, [clip])  # before any work: never a folder of the user's files
-    loaded = renderable(read_clip(clip))
+    loaded = renderable(read_clip(clip, animation))
     rate, note = writer.playable_rate(fps or loaded.render.get("fps") or loaded.fps, fps is not None)
     if note:
         warn(note)

@@ -35,10 +35,17 @@ class Reader(NamedTuple):
     help: str
     target: str
     sniff: Callable[[bytes], bool]
+    options: tuple[str, ...] = ()  # the reading options it takes (``animation``)
 
-    def read(self, data: bytes, source: str) -> Clip:
-        """The clip in ``data`` (the bytes of the file called ``source``)."""
-        return _load(self.target)(data, source)  # type: ignore[no-any-return]
+    def read(self, data: bytes, source: str, **options: Any) -> Clip:
+        """The clip in ``data`` (the bytes of the file called ``source``); ``options`` that are
+        ``None`` are left out, any other this reader does not take is a usage error."""
+        given = {k: v for k, v in options.items() if v is not None}
+        for key in given:
+            if key not in self.options:
+                raise UsageError(f"--{key} applies to {', '.join(r.name for r in READERS.values() if key in r.options)}"
+                                 f" files, and {source} is read as {self.name}")  # fmt: skip
+        return _load(self.target)(data, source, **given)  # type: ignore[no-any-return]
 
 
 class Writer(NamedTuple):
@@ -62,6 +69,12 @@ class Writer(NamedTuple):
         return _load(self.rate_rule)(rate, from_flag) if self.rate_rule else (rate, None)  # type: ignore[no-any-return]
 
 
+def _sniff_gltf(data: bytes) -> bool:
+    from .gltf import sniff
+
+    return sniff(data)
+
+
 def _is_text(data: bytes) -> bool:
     return b"\x00" not in data[:4096]
 
@@ -69,6 +82,8 @@ def _is_text(data: bytes) -> bool:
 READERS: dict[str, Reader] = {
     r.name: r
     for r in (
+        Reader("gltf", (".gltf", ".glb"), "glTF 2.0 (one animation: --animation NAME|INDEX, default 0)",
+               "animcli.formats.gltf:read", _sniff_gltf, ("animation",)),
         Reader("yaml", (".yaml", ".yml", ".json"), "animcli clip, YAML format 1, or the same clip as JSON",
                "animcli.loader:loads", _is_text),
     )
@@ -158,15 +173,16 @@ def read_file_bytes(path: str) -> bytes:
         raise ClipError(f"cannot read: {exc.strerror or exc}", file=path) from None
 
 
-def read_clip(path: str) -> Clip:
-    """Any readable source (a path, or ``-`` for standard input) as a clip."""
+def read_clip(path: str, **options: Any) -> Clip:
+    """Any readable source (a path, or ``-`` for standard input) as a clip (``options``: see
+    :meth:`Reader.read`)."""
     data, name = read_bytes(path)
-    return read_clip_bytes(data, name)
+    return read_clip_bytes(data, name, **options)
 
 
-def read_clip_bytes(data: bytes, name: str) -> Clip:
+def read_clip_bytes(data: bytes, name: str, **options: Any) -> Clip:
     """A clip from the bytes of a file called ``name``, by the reader its suffix or content picks."""
-    return reader_for(name, data).read(data, name)
+    return reader_for(name, data).read(data, name, **options)
 
 
 def load(path: str | os.PathLike[str]) -> Clip:

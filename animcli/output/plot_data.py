@@ -207,8 +207,15 @@ def check_compare_modes(modes: list[str]) -> None:
             raise UsageError(f"unknown mode {m!r} in --compare{suggestion(m, (*ROTATION_MODES, *SCALAR_MODES))}")
 
 
-def plot_source(source: str, pick: Callable[[list[str]], list[str]], rep: Representation, velocity: bool = False,
-                sphere: bool = False, compare: list[str] | None = None) -> PlotData:  # fmt: skip
+def plot_source(
+    source: str,
+    pick: Callable[[list[str]], list[str]],
+    rep: Representation,
+    velocity: bool = False,
+    sphere: bool = False,
+    compare: list[str] | None = None,
+    animation: str | None = None,
+) -> PlotData:
     """What to plot from ``source`` (a path or ``-``): a sample table as ``interpolate`` writes it
     (told by its suffix or its ``t`` header), else any readable clip. ``pick`` chooses the
     channels from the names the source has."""
@@ -225,7 +232,7 @@ def plot_source(source: str, pick: Callable[[list[str]], list[str]], rep: Repres
         header, table = parse_table(text, name)
         names = pick(table_channels(header))
         return from_table(os.path.splitext(os.path.basename(name))[0], header, table, names, source=name)
-    clip = read_clip_bytes(raw, name)
+    clip = read_clip_bytes(raw, name, animation=animation)
     return from_clip(clip, pick(list(clip.channels)), rep, velocity, sphere, compare)
 
 
