@@ -304,3 +304,28 @@ def test_times_that_do_not_increase_and_bad_glb_are_refused() -> None:
         read_clip_bytes(glb[:30] + struct.pack("<I", 10**6) + glb[34:100], "bad.glb")
     with pytest.raises(ClipError, match="not valid glTF JSON"):
         read_clip_bytes(b'{"asset": {"version": "2.0"}, ', "bad.gltf")
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_import_writes_a_clip_that_loads_back_to_the_same_samples(model: str, tmp_path: Path) -> None:
+    from click.testing import CliRunner
+
+    from animcli.cli.main import cli
+
+    path = _main_file(model)
+    for a in range(len(read_gltf(path)["animations"])):
+        out = tmp_path / f"{model}{a}.yaml"
+        result = CliRunner().invoke(cli, ["import", str(path), "--animation", str(a), "-o", str(out)])
+        assert result.exit_code == 0, result.output
+        original, back = read_clip(str(path), animation=str(a)), read_clip(str(out))
+        assert list(back.channels) == list(original.channels)
+        assert (back.start, back.end, back.fps) == (original.start, original.end, original.fps)
+        x = np.linspace(-0.3, original.end + 0.3, 257)
+        for name, ch in original.channels.items():
+            ours, theirs = ch.curve.sample(x), back.channels[name].curve.sample(x)
+            assert back.channels[name].modes == ch.modes
+            np.testing.assert_allclose(theirs, ours, rtol=0, atol=1e-14, err_msg=f"{model} {a} {name}")
+        frames = len(x)
+        pose = [p.origin() for p in original.skeleton.poses(original.sample(x), frames, np.pi / 180)]  # type: ignore[union-attr]
+        again = [p.origin() for p in back.skeleton.poses(back.sample(x), frames, np.pi / 180)]  # type: ignore[union-attr]
+        np.testing.assert_allclose(np.array(again), np.array(pose), rtol=0, atol=1e-12)

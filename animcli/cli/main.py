@@ -143,6 +143,34 @@ def check(clip: str, animation: str | None) -> None:
         warn(w)
 
 
+@cli.command("import")
+@click.argument("source", metavar="FILE")
+@click.option("-o", "--output", metavar="OUT.yaml", help="Write the clip here (atomically) instead of standard output.")
+@animation_option
+@handles_errors
+def import_(source: str, output: str | None, animation: str | None) -> None:
+    """Write any readable file (a glTF animation, or a clip) as an editable YAML clip.
+
+    \b
+    Examples:
+      animcli import character.glb -o character.yaml
+      animcli import InterpolationTest.gltf --animation "CubicSpline Rotation" -o cubic.yaml
+      animcli import walk.gltf | animcli check -
+
+    Keys go in the columnar form (one list per field), every number in its shortest exact
+    text, so the clip loads back to the same samples; the file's node hierarchy becomes the
+    skeleton.
+    """
+    from ..formats.yaml_clip import dump
+
+    check_output_target(output, [source])
+    loaded = read_clip(source, animation)
+    for w in loaded.warnings:
+        warn(w)
+    with text_output(output) as fh:
+        fh.write(dump(loaded))
+
+
 @cli.command(context_settings={"ignore_unknown_options": True}, epilog=f"\b\nForms:\n{FORMS}")
 @click.argument("source", metavar="FROM", type=click.UNPROCESSED)
 @click.argument("target", metavar="TO", type=click.UNPROCESSED)

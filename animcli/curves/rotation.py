@@ -69,6 +69,7 @@ class RotationChannel(KeyframeCurve):
             q = rot.quat_shortest_path(q)
         k = len(t)
         self.quats, self.order = q, order
+        self.written = written  # the keys with their written signs (unit length)
         self.modes = checked_modes(interp, k, ROTATION_MODE_TABLE, "rotation interpolation")
         eases = [ease] * k if ease is None or isinstance(ease, str) else list(ease)
         if len(eases) != k:

@@ -9,7 +9,7 @@ import yaml
 
 from .. import rotations as rot
 from ..clip import Channel
-from ..rotation_input import axis_angle_input
+from ..rotation_input import axis_angle_input, quat_input
 from ..skeleton import Joint, Rotate, Shape, Skeleton, Value
 from . import nodes as N
 
@@ -100,7 +100,13 @@ class _Reader:
 
     def rotate(self, node: yaml.Node, where: str) -> Rotate:
         if isinstance(node, yaml.MappingNode):
-            m = N.mapping(node, self.ctx, where, ("euler", "order", "axis", "angle"))
+            m = N.mapping(node, self.ctx, where, ("euler", "order", "axis", "angle", "quat"))
+            if "quat" in m:  # a constant orientation, as imported files give it
+                try:
+                    q, _ = quat_input(N.numbers(m["quat"], self.ctx, f"{where}.quat", 4))
+                except ValueError as exc:
+                    raise self.ctx.error(m["quat"], f"{where}.quat", str(exc)) from None
+                return Rotate("quat", values=list(q))
             if "euler" in m:
                 order = (
                     N.choice(m["order"], self.ctx, f"{where}.order", rot.EULER_ORDERS, "Euler order")
@@ -122,7 +128,8 @@ class _Reader:
                     except ValueError as exc:
                         raise self.ctx.error(m["axis"], f"{where}.axis", str(exc)) from None
                 return Rotate("axis", values=vals, angle=angle)
-            raise self.ctx.error(node, where, "a rotate mapping has 'euler' (and 'order') or 'axis' and 'angle'")
+            raise self.ctx.error(node, where, "a rotate mapping has 'euler' (and 'order'), 'axis' and 'angle', or "
+                                 "'quat'")  # fmt: skip
         if N.is_number(node):
             return Rotate("angle", angle=N.number(node, self.ctx, where))
         ch = self.channel(node, where, ("scalar", "rotation"), "expected an angle or a rotation channel")
@@ -205,6 +212,8 @@ def _why_3d(j: Joint, m: dict[str, yaml.Node], channels: dict[str, Channel]) -> 
         return f"joint {j.name!r} turns by the rotation channel {j.rotate.channel!r}"
     if j.rotate.kind in ("euler", "axis"):
         return f"joint {j.name!r} turns by {j.rotate.kind} angles"
+    if j.rotate.kind == "quat":
+        return f"joint {j.name!r} turns by a quaternion"
     if any(np.any(s.points[:, 2] != 0) or s.size[2] != 0 or s.at[2] != 0 for s in j.shapes):
         return f"joint {j.name!r} draws a shape with a z coordinate"
     return ""

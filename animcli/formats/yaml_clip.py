@@ -1,0 +1,145 @@
+"""A clip written back as an editable YAML clip (what ``animcli import`` writes).
+
+Keys are written in the columnar form (one list per field, which loads at array speed), every
+number as its shortest round-trip text, so the file loads back to the same curves: rotation keys
+as quaternions w, x, y, z with their own signs, per-key tangents of ``hermite`` segments as
+``in``/``out`` lists, the skeleton with each joint's bound channels or constant values.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ..clip import Channel, Clip
+from ..curves.keyframe_curve import distinct
+from ..curves.rotation import RotationChannel
+from ..curves.scalar import ScalarChannel
+from ..skeleton import Joint, Skeleton
+
+
+def _num(x: float) -> str:
+    return repr(float(x))
+
+
+def _list(values: Any) -> str:
+    """A flow list of numbers (nested for rows) in shortest round-trip text."""
+    arr = np.asarray(values, dtype=np.float64)
+    if arr.ndim == 1:
+        return "[" + ", ".join(map(repr, arr.tolist())) + "]"
+    return "[" + ", ".join(_list(row) for row in arr) + "]"
+
+
+def _name(text: str) -> str:
+    """A mapping key or plain value YAML reads as this text."""
+    return text if text and all(c.isalnum() or c in "_-" for c in text) else '"' + text.replace('"', '\\"') + '"'
+
+
+def dump(clip: Clip) -> str:
+    """The YAML text of ``clip`` (format 1)."""
+    out = [f"# written by animcli from {clip.source}", "animcli: 1", f"name: {_name(clip.name)}",
+           f"fps: {_num(clip.fps)}", f"units: {clip.units}", f"start: {_num(clip.start)}", f"end: {_num(clip.end)}",
+           "channels:"]  # fmt: skip
+    for name, ch in clip.channels.items():
+        out += _channel(name, ch)
+    if clip.skeleton is not None:
+        out += _skeleton(clip.skeleton)
+    return "\n".join(out) + "\n"
+
+
+def _mode(modes: list[str]) -> tuple[str | None, list[str] | None]:
+    """One mode for the channel, or a per-key list (the last key's entry is the one before it)."""
+    seg = modes[:-1] or modes
+    names = distinct(seg)
+    return (names[0], None) if len(names) == 1 else (None, seg + seg[-1:])
+
+
+def _channel(name: str, ch: Channel) -> list[str]:
+    curve = ch.curve
+    lines = [f"  {name}:", f"    type: {ch.kind}"]
+    one, per_key = _mode(list(curve.modes))
+    if one is not None:
+        lines.append(f"    interp: {one}")
+    if curve.extrapolate != "constant":
+        lines.append(f"    extrapolate: {curve.extrapolate}")
+    lines.append("    keys:")
+    lines.append(f"      t: {_list(curve.times)}")
+    if isinstance(curve, RotationChannel):
+        if not curve.shortest:
+            lines.insert(2, "    shortest: false")
+        lines.append(f"      quat: {_list(curve.written)}")
+    else:
+        assert isinstance(curve, ScalarChannel)
+        lines.append(f"      v: {_list(curve.values if curve.vector else curve.values[:, 0])}")
+    if per_key is not None:
+        lines.append("      interp: [" + ", ".join(per_key) + "]")
+    for side in ("in", "out"):
+        entries = [o.get(side) for o in curve.options]
+        if entries:  # the first key has no arriving segment, the last no leaving one
+            entries[0 if side == "in" else -1] = None
+        if any(e is not None for e in entries):
+            lines.append(f"      {side}: [" + ", ".join("null" if e is None else _value(e) for e in entries) + "]")
+    return lines
+
+
+def _value(value: Any) -> str:
+    arr = np.asarray(value, dtype=np.float64)
+    return _num(float(arr)) if arr.ndim == 0 else _list(arr)
+
+
+def _skeleton(sk: Skeleton) -> list[str]:
+    children: dict[int, list[int]] = {}
+    for i, j in enumerate(sk.joints):
+        children.setdefault(j.parent, []).append(i)
+    lines = ["skeleton:"]
+
+    def write(i: int, depth: int) -> None:
+        j = sk.joints[i]
+        pad = "  " * depth
+        lines.append(f"{pad}{j.name}:")
+        lines.extend(f"{pad}  {line}" for line in _joint(j, sk.dim))
+        if children.get(i):
+            lines.append(f"{pad}  children:")
+            for c in children[i]:
+                write(c, depth + 2)
+
+    for root in children.get(-1, []):
+        write(root, 1)
+    return lines
+
+
+def _bound(value: Any) -> str:
+    if isinstance(value, str):
+        return value
+    return "[" + ", ".join(v if isinstance(v, str) else _num(v) for v in value) + "]"
+
+
+def _joint(j: Joint, dim: int) -> list[str]:
+    lines = [f"translate: {_bound(j.translate)}"]
+    r = j.rotate
+    if r.kind == "channel":
+        lines.append(f"rotate: {r.channel}")
+    elif r.kind == "quat":
+        lines.append(f"rotate: {{quat: {_bound(r.values)}}}")
+    elif r.kind == "euler":
+        lines.append(f"rotate: {{euler: {_bound(r.values)}, order: {r.order}}}")
+    elif r.kind == "axis":
+        lines.append(f"rotate: {{axis: {_bound(r.values)}, angle: {_bound([r.angle])[1:-1]}}}")
+    elif r.kind == "angle":
+        lines.append(f"rotate: {_bound([r.angle])[1:-1]}")
+    lines.append(f"scale: {_bound(j.scale)}")
+    shapes = []
+    for s in j.shapes:
+        if s.kind == "circle":
+            shapes.append(f"{{circle: {_num(s.radius)}" + (f", at: {_list(s.at[:dim])}}}" if np.any(s.at) else "}"))
+        elif s.kind == "box":
+            shapes.append(f"{{box: {_list(s.size[:dim])}, at: {_list(s.at[:dim])}}}")
+        else:
+            shapes.append(f"{{line: {_list(s.points[:, :dim])}}}")
+    if shapes:
+        lines.append("draw: [" + ", ".join(shapes) + "]")
+    lines.append(f'color: "{j.color}"')
+    if j.label:
+        lines.append(f"label: {_name(j.label)}")
+    return lines
