@@ -143,6 +143,43 @@ def check(clip: str, animation: str | None) -> None:
         warn(w)
 
 
+@cli.command()
+@click.argument("clip", metavar="CLIP")
+@click.option("-o", "--output", required=True, metavar="OUT.gltf|OUT.glb",
+              help="The glTF file: .glb binary, .gltf with the buffer embedded.")  # fmt: skip
+@click.option("--max-error", type=click.FloatRange(min=0, min_open=True), default=1e-4, show_default=True,
+              help="Baked channels stay this close to the clip (its value units).")  # fmt: skip
+@click.option("--max-angle", type=click.FloatRange(min=0, min_open=True), default=0.01, show_default=True,
+              help="Baked rotations stay this close to the clip (degrees).")  # fmt: skip
+@animation_option
+@handles_errors
+def export(clip: str, output: str, max_error: float, max_angle: float, animation: str | None) -> None:
+    """Write a clip as a glTF 2.0 animation (skeleton as nodes) for Blender, three.js, Godot, ...
+
+    \b
+    Examples:
+      animcli export arm.yaml -o arm.glb
+      animcli export robot.yaml -o robot.gltf --max-angle 0.1
+
+    Exact where glTF allows (step, linear, slerp, the cubic modes with their slopes, rotation
+    hermite); everything else is baked to LINEAR keys within --max-error / --max-angle. One
+    line per channel on standard error says which, with the keys and the error.
+    """
+    from ..formats.gltf_export import write
+    from ..output.atomic import atomic_file
+
+    if not output.lower().endswith((".gltf", ".glb")):
+        raise click.BadParameter("name a .gltf or .glb file", param_hint="-o")
+    check_output_target(output, [clip])
+    loaded = read_clip(clip, animation)
+    data, report = write(loaded, output, max_error, max_angle)
+    with atomic_file(output, "wb") as fh:
+        fh.write(data)
+    for line in report:
+        click.echo(f"animcli: {line}", err=True)
+    click.echo(f"animcli: wrote {output} ({len(data):,} bytes)", err=True)
+
+
 @cli.command("import")
 @click.argument("source", metavar="FILE")
 @click.option("-o", "--output", metavar="OUT.yaml", help="Write the clip here (atomically) instead of standard output.")

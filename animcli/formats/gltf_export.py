@@ -1,0 +1,339 @@
+"""A clip written as a glTF 2.0 animation (``animcli export``): exact where the format allows,
+baked to LINEAR keys within stated bounds elsewhere.
+
+The skeleton becomes the node hierarchy (a 2D skeleton lies in the XY plane, its angles about +Z);
+without one, each rotation or 3-vector channel drives a node of its own name. A channel is
+written **exactly** when its curve is one glTF plays: ``step`` → STEP; scalar/vector ``linear`` →
+LINEAR; rotation ``slerp``/``axis-angle`` → LINEAR (segments of half a turn or more split in
+two); cubic modes with per-key slopes (catmull-rom, hermite, tcb, natural, pchip, akima) and
+rotation ``hermite`` → CUBICSPLINE with their exact slopes. Anything else (easings, Bezier
+handles, other rotation modes, 2D angles, extrapolation) is **baked**: sampled finely and
+reduced to LINEAR keys until no sample is further than ``max_error`` (value units) or
+``max_angle`` (degrees) from the curve.
+"""
+
+from __future__ import annotations
+
+import base64
+import json
+import struct
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .. import rotations as rot
+from ..clip import Clip
+from ..curves.rotation import RotationChannel
+from ..curves.scalar import ScalarChannel
+from ..curves.scalar_modes import SCALAR_MODE_TABLE
+from ..errors import ClipError
+from ..skeleton import Joint
+
+Array = NDArray[np.float64]
+BAKE_RATE = 240.0  # samples per second of a baked channel's fine grid (at least 16 per segment)
+LINEAR_ROTATIONS = ("slerp", "axis-angle")
+
+
+@dataclass
+class Track:
+    """One glTF channel: a node's ``path`` with keys ``times (K,)``, ``values (K, D)`` (rotations
+    x, y, z, w) and, for CUBICSPLINE, ``tangents`` (in, out) of the same shape."""
+
+    node: int
+    path: str
+    interpolation: str
+    times: Array
+    values: Array
+    tangents: tuple[Array, Array] | None
+    report: str
+
+
+def export(clip: Clip, max_error: float = 1e-4, max_angle: float = 0.01) -> tuple[dict[str, Any], bytes, list[str]]:
+    """The glTF JSON (without its buffer's uri), the binary buffer, and one report line per channel."""
+    nodes, tracks, unused = _nodes_and_tracks(clip, max_error, max_angle)
+    blob = bytearray()
+    views: list[dict[str, Any]] = []
+    accessors: list[dict[str, Any]] = []
+
+    def add(array: Array, kind: str, bounds: bool = False) -> int:
+        data = np.ascontiguousarray(array, dtype="<f4")
+        while len(blob) % 4:
+            blob.append(0)
+        views.append({"buffer": 0, "byteOffset": len(blob), "byteLength": data.nbytes})
+        blob.extend(data.tobytes())
+        acc: dict[str, Any] = {"bufferView": len(views) - 1, "componentType": 5126, "count": len(data), "type": kind}
+        if bounds:
+            flat = data.reshape(len(data), -1)
+            acc["min"], acc["max"] = flat.min(axis=0).tolist(), flat.max(axis=0).tolist()
+        accessors.append(acc)
+        return len(accessors) - 1
+
+    samplers, channels = [], []
+    for tr in tracks:
+        kind = {1: "SCALAR", 3: "VEC3", 4: "VEC4"}[tr.values.shape[1]] if tr.path != "weights" else "SCALAR"
+        out = tr.values if tr.tangents is None else np.stack((tr.tangents[0], tr.values, tr.tangents[1]), axis=1)
+        out = out.reshape(-1, tr.values.shape[1])
+        if tr.path == "weights":
+            out = out.reshape(-1, 1)
+        samplers.append({"input": add(tr.times, "SCALAR", bounds=True), "output": add(out, kind),
+                         "interpolation": tr.interpolation})  # fmt: skip
+        channels.append({"sampler": len(samplers) - 1, "target": {"node": tr.node, "path": tr.path}})
+    roots = [i for i, n in enumerate(nodes) if not n.pop("_child", False)]
+    doc: dict[str, Any] = {
+        "asset": {"version": "2.0", "generator": "animcli"},
+        "scene": 0,
+        "scenes": [{"nodes": roots}],
+        "nodes": nodes,
+        "animations": [{"name": clip.name or "animation", "samplers": samplers, "channels": channels}],
+        "buffers": [{"byteLength": len(blob)}],
+        "bufferViews": views,
+        "accessors": accessors,
+    }
+    report = [tr.report for tr in tracks]
+    if unused:
+        report.append(f"warning: not exported, no node to drive: {', '.join(unused)}")
+    return doc, bytes(blob), report
+
+
+def write(clip: Clip, path: str, max_error: float = 1e-4, max_angle: float = 0.01) -> tuple[bytes, list[str]]:
+    """The bytes of ``path`` (``.glb`` binary, else ``.gltf`` with the buffer as a data URI) and the report."""
+    doc, blob, report = export(clip, max_error, max_angle)
+    while len(blob) % 4:
+        blob += b"\x00"
+    if path.lower().endswith(".glb"):
+        text = json.dumps(doc, separators=(",", ":")).encode()
+        text += b" " * (-len(text) % 4)
+        body = struct.pack("<II", len(text), 0x4E4F534A) + text + struct.pack("<II", len(blob), 0x004E4942) + blob
+        return struct.pack("<4sII", b"glTF", 2, 12 + len(body)) + body, report
+    doc["buffers"][0]["uri"] = "data:application/octet-stream;base64," + base64.b64encode(blob).decode()
+    return (json.dumps(doc, indent=1) + "\n").encode(), report
+
+
+# --- what drives what ------------------------------------------------------------------------
+
+
+def _nodes_and_tracks(clip: Clip, max_error: float, max_angle: float) -> tuple[list[dict[str, Any]], list[Track],
+                                                                              list[str]]:  # fmt: skip
+    nodes: list[dict[str, Any]] = []
+    tracks: list[Track] = []
+    used: set[str] = set()
+    sk = clip.skeleton
+    if sk is not None:
+        for i, j in enumerate(sk.joints):
+            node: dict[str, Any] = {"name": j.name}
+            if j.parent >= 0:
+                nodes[j.parent].setdefault("children", []).append(i)
+                node["_child"] = True
+            nodes.append(node)
+            tracks += _joint_tracks(clip, i, j, sk.dim, node, used, max_error, max_angle)
+    else:
+        for name, ch in clip.channels.items():
+            if ch.kind == "rotation":
+                nodes.append({"name": name})
+                tracks.append(_rotation_track(clip, len(nodes) - 1, name, ch.curve, max_angle))  # type: ignore[arg-type]
+                used.add(name)
+            elif ch.kind == "vector" and ch.dim == 3:
+                nodes.append({"name": name})
+                tracks.append(_vector_track(clip, len(nodes) - 1, "translation", name, ch.curve, max_error))  # type: ignore[arg-type]
+                used.add(name)
+    unused = [n for n in clip.channels if n not in used]
+    return nodes, tracks, unused
+
+
+def _joint_tracks(clip: Clip, i: int, j: Joint, dim: int, node: dict[str, Any], used: set[str], max_error: float,
+                  max_angle: float) -> list[Track]:  # fmt: skip
+    out: list[Track] = []
+    scale = np.pi / 180 if clip.units == "degrees" else 1.0
+    for part, path in ((j.translate, "translation"), (j.scale, "scale")):
+        if isinstance(part, str):
+            ch = clip.channels[part]
+            values = ch.curve
+            out.append(_vector_track(clip, i, path, part, values, max_error, pad=dim == 2 and path == "translation"))  # type: ignore[arg-type]
+            used.add(part)
+        elif any(isinstance(v, str) for v in part):
+            out.append(_baked_vector(clip, i, path, part, max_error))
+            used.update(v for v in part if isinstance(v, str))
+        else:
+            v = [float(x) for x in part]
+            v = v * 3 if len(v) == 1 else v + [0.0 if path == "translation" else 1.0] * (3 - len(v))
+            if v != ([0.0] * 3 if path == "translation" else [1.0] * 3):
+                node[path] = v
+    r = j.rotate
+    if r.kind == "channel":
+        out.append(_rotation_track(clip, i, r.channel, clip.channels[r.channel].curve, max_angle))  # type: ignore[arg-type]
+        used.add(r.channel)
+    elif r.kind != "none":
+        names = [v for v in [*r.values, r.angle] if isinstance(v, str)]
+        if names:
+            out.append(_baked_joint_rotation(clip, i, j, max_angle, scale))
+            used.update(names)
+        else:
+            q = _constant_rotation(j, scale)
+            if not np.allclose(q, [1, 0, 0, 0], atol=0, rtol=0):
+                node["rotation"] = q[[1, 2, 3, 0]].tolist()
+    return out
+
+
+def _constant_rotation(j: Joint, scale: float) -> Array:
+    from ..skeleton import _rotation
+
+    m = _rotation(j.rotate, {}, 1, scale)
+    mat = np.array([[np.asarray(e, dtype=np.float64).reshape(-1)[0] for e in row] for row in m])
+    return rot.quat_from_matrix(mat[None])[0]
+
+
+# --- exact tracks, or baked ones --------------------------------------------------------------
+
+
+def _vector_track(clip: Clip, node: int, path: str, name: str, curve: ScalarChannel, max_error: float,
+                  pad: bool = False) -> Track:  # fmt: skip
+    modes = curve.modes[:-1] or curve.modes
+    families = {SCALAR_MODE_TABLE[m].family for m in modes}
+    width = curve.values.shape[1]
+    if width not in (1, 3) and not pad:
+        raise ClipError(f"channel {name!r} has {width} components; a node's {path} needs 3", file=clip.source)
+    times, values = curve.times, _three(curve.values, path)
+    eased = bool(curve._ease_names) if hasattr(curve, "_ease_names") else False
+    exact = curve.extrapolate == "constant" and not eased and times[0] >= 0
+    if exact and set(modes) == {"step"}:
+        return Track(node, path, "STEP", times, values, None, f"{name}: exact, STEP, {len(times)} keys")
+    if (exact and families == {"linear"}) or (exact and len(times) == 1):
+        return Track(node, path, "LINEAR", times, values, None, f"{name}: exact, LINEAR, {len(times)} keys")
+    if exact and families == {"cubic"}:
+        coef = curve._coef  # c0 + c1 s + c2 s² + c3 s³ per segment, s in seconds
+        h = np.diff(times)[:, None]
+        out_slope = np.vstack((coef[:, 1], np.zeros((1, coef.shape[2]))))
+        in_slope = np.vstack((np.zeros((1, coef.shape[2])), coef[:, 1] + 2 * coef[:, 2] * h + 3 * coef[:, 3] * h * h))
+        tangents = (_three(in_slope, path, zero=True), _three(out_slope, path, zero=True))
+        return Track(node, path, "CUBICSPLINE", times, values, tangents,
+                     f"{name}: exact, CUBICSPLINE, {len(times)} keys")  # fmt: skip
+    return _bake(clip, node, path, name, lambda t: _three(curve.sample(t).reshape(len(t), -1), path), max_error, False)
+
+
+def _three(values: Array, path: str, zero: bool = False) -> Array:
+    """Values ``(K, 1)``, ``(K, 2)`` or ``(K, 3)`` as ``(K, 3)`` (a scale of one number is uniform)."""
+    values = values.reshape(len(values), -1)
+    if values.shape[1] == 3:
+        return values
+    if values.shape[1] == 1 and path == "scale":
+        return np.repeat(values, 3, axis=1)
+    fill = 0.0 if zero or path == "translation" else 1.0
+    return np.hstack((values, np.full((len(values), 3 - values.shape[1]), fill)))
+
+
+def _baked_vector(clip: Clip, node: int, path: str, part: list[Any], max_error: float) -> Track:
+    def sample(t: Array) -> Array:
+        cols = [clip.channels[v].curve.sample(t).reshape(-1) if isinstance(v, str) else np.full(len(t), float(v))
+                for v in part]  # fmt: skip
+        return _three(np.stack(cols, axis=1), path)
+
+    return _bake(clip, node, path, f"{path} of node {node}", sample, max_error, False)
+
+
+def _rotation_track(clip: Clip, node: int, name: str, curve: RotationChannel, max_angle: float) -> Track:
+    modes = set(curve.modes[:-1] or curve.modes)
+    exact = curve.extrapolate == "constant" and not curve._ease_names and curve.times[0] >= 0
+    t, q = curve.times, curve.quats
+    if exact and modes == {"step"}:
+        return Track(node, "rotation", "STEP", t, _xyzw(q), None, f"{name}: exact, STEP, {len(t)} keys")
+    if exact and (modes <= set(LINEAR_ROTATIONS) or len(t) == 1):
+        t, q = _split_half_turns(t, q)
+        return Track(node, "rotation", "LINEAR", t, _xyzw(q), None, f"{name}: exact, LINEAR, {len(t)} keys")
+    if exact and modes == {"hermite"}:
+        from ..curves.rotation import _tangents
+
+        tin, tout = _tangents(t, curve.written, curve.options)
+        return Track(node, "rotation", "CUBICSPLINE", t, _xyzw(curve.written), (_xyzw(tin), _xyzw(tout)),
+                     f"{name}: exact, CUBICSPLINE, {len(t)} keys")  # fmt: skip
+    return _bake(clip, node, "rotation", name, curve.sample, max_angle, True)
+
+
+def _baked_joint_rotation(clip: Clip, node: int, j: Joint, max_angle: float, scale: float) -> Track:
+    from ..skeleton import _rotation
+
+    def sample(t: Array) -> Array:
+        samples = {n: ch.curve.sample(t).reshape(len(t), -1)[:, 0] if ch.kind == "scalar" else ch.curve.sample(t)
+                   for n, ch in clip.channels.items()}  # fmt: skip
+        m = _rotation(j.rotate, samples, len(t), scale)
+        mat = np.stack([np.stack([np.broadcast_to(np.asarray(e, dtype=np.float64), (len(t),)) for e in row], axis=1)
+                        for row in m], axis=1)  # fmt: skip
+        return rot.quat_shortest_path(rot.quat_from_matrix(mat))
+
+    return _bake(clip, node, "rotation", f"rotation of joint {j.name}", sample, max_angle, True)
+
+
+def _xyzw(q: Array) -> Array:
+    return q[:, [1, 2, 3, 0]]
+
+
+def _split_half_turns(t: Array, q: Array) -> tuple[Array, Array]:
+    """Keys with a slerp midpoint inserted in every segment of half a turn or more (a dot below 0,
+    possible with ``shortest: false``), so glTF's shortest-path LINEAR plays the same motion."""
+    if len(t) < 2:
+        return t, q
+    long = np.flatnonzero(np.einsum("ij,ij->i", q[1:], q[:-1]) < 0)
+    if not len(long):
+        return t, q
+    theta, perp = rot.great_arc(q[long], q[long + 1])
+    mid = q[long] * np.cos(theta / 2)[:, None] + perp * np.sin(theta / 2)[:, None]
+    times = np.insert(t, long + 1, (t[long] + t[long + 1]) / 2)
+    quats = np.insert(q, long + 1, mid, axis=0)
+    return _split_half_turns(times, quats)
+
+
+# --- baking: sample finely, keep the keys the error bound needs -------------------------------
+
+
+def _bake(clip: Clip, node: int, path: str, name: str, sample: Any, bound: float, rotation: bool) -> Track:
+    start, end = max(clip.start, 0.0), max(clip.end, max(clip.start, 0.0))
+    count = max(int(np.ceil((end - start) * BAKE_RATE)) + 1, 2)
+    t = np.linspace(start, end, count)
+    v = sample(t)
+    if rotation:
+        v = rot.quat_shortest_path(v)
+    keep = reduce_keys(t, v, np.deg2rad(bound) if rotation else bound, rotation)
+    err = _error(t, v, keep, rotation)
+    err_text = f"{np.rad2deg(err):.3g} degrees" if rotation else f"{err:.3g}"
+    values = _xyzw(v[keep]) if rotation else v[keep]
+    return Track(node, path, "LINEAR", t[keep], values, None,
+                 f"{name}: baked, LINEAR, {len(keep)} keys, max error {err_text}")  # fmt: skip
+
+
+def _interpolated(t: Array, v: Array, keep: NDArray[np.intp], rotation: bool) -> Array:
+    seg = np.clip(np.searchsorted(t[keep], t, side="right") - 1, 0, max(len(keep) - 2, 0))
+    a, b = keep[seg], keep[np.minimum(seg + 1, len(keep) - 1)]
+    u = np.where(b > a, (t - t[a]) / np.where(b > a, t[b] - t[a], 1.0), 0.0)
+    if not rotation:
+        return v[a] + (v[b] - v[a]) * u[:, None]  # type: ignore[no-any-return]
+    theta, perp = rot.great_arc(v[a], v[b])
+    return v[a] * np.cos(u * theta)[:, None] + perp * np.sin(u * theta)[:, None]  # type: ignore[no-any-return]
+
+
+def _deviation(t: Array, v: Array, keep: NDArray[np.intp], rotation: bool) -> Array:
+    w = _interpolated(t, v, keep, rotation)
+    if rotation:
+        return 2 * np.arccos(np.clip(np.abs(np.einsum("ij,ij->i", w, v)), 0.0, 1.0))  # type: ignore[no-any-return]
+    return np.max(np.abs(w - v), axis=1)  # type: ignore[no-any-return]
+
+
+def _error(t: Array, v: Array, keep: NDArray[np.intp], rotation: bool) -> float:
+    return float(np.max(_deviation(t, v, keep, rotation))) if len(t) else 0.0
+
+
+def reduce_keys(t: Array, v: Array, bound: float, rotation: bool) -> NDArray[np.intp]:
+    """Indices of the samples to keep so that linear (rotations: slerp) interpolation between them
+    stays within ``bound`` of every sample: the ends, then in each round the worst sample of every
+    segment that is off by more, until none is."""
+    keep = np.array([0, len(t) - 1], dtype=np.intp) if len(t) > 1 else np.array([0], dtype=np.intp)
+    while True:
+        dev = _deviation(t, v, keep, rotation)
+        if not np.any(dev > bound):
+            return keep
+        seg = np.clip(np.searchsorted(keep, np.arange(len(t)), side="right") - 1, 0, len(keep) - 2)
+        bad = np.where(dev > bound, dev, -1.0)
+        order = np.lexsort((-bad, seg))  # within each segment, the worst first
+        first = order[np.r_[True, seg[order][1:] != seg[order][:-1]]]
+        worst = first[bad[first] > bound]
+        keep = np.union1d(keep, worst).astype(np.intp)

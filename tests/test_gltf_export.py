@@ -1,0 +1,178 @@
+"""``animcli export`` (issue 13, writing): exact channels play back as the clip to float32
+rounding, baked ones within their bounds; read back by animcli's reader and, where Node is
+present, by Khronos glTF-Validator and three.js (tests/js)."""
+
+from __future__ import annotations
+
+import json
+import shutil
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from animcli.cli.main import cli
+from animcli.clip import Clip
+from animcli.curves.rotation import RotationChannel
+from animcli.curves.scalar import ScalarChannel
+from animcli.formats import read_clip
+from animcli.formats.gltf_export import reduce_keys, write
+
+ROOT = Path(__file__).resolve().parent.parent
+EXAMPLES = sorted((ROOT / "examples").glob("*.yaml"))
+CORPUS = ROOT / "tests" / "data" / "corpus" / "gltf"
+
+
+def _export(clip_path: Path | str, out: Path, *flags: str) -> str:
+    result = CliRunner().invoke(cli, ["export", str(clip_path), "-o", str(out), *flags])
+    assert result.exit_code == 0, result.output
+    return result.output
+
+
+def _origins(clip: Clip, x: np.ndarray) -> dict[str, np.ndarray]:
+    poses = clip.skeleton.poses(clip.sample(x), len(x), np.pi / 180 if clip.units == "degrees" else 1.0)  # type: ignore[union-attr]
+    return {j.name: p.origin() for j, p in zip(clip.skeleton.joints, poses, strict=True)}  # type: ignore[union-attr]
+
+
+@pytest.mark.parametrize("example", EXAMPLES, ids=[p.stem for p in EXAMPLES])
+@pytest.mark.parametrize("suffix", [".glb", ".gltf"])
+def test_exported_skeletons_play_the_clip_within_the_bounds(example: Path, suffix: str, tmp_path: Path) -> None:
+    out = tmp_path / f"{example.stem}{suffix}"
+    _export(example, out)
+    original, back = read_clip(str(example)), read_clip(str(out))
+    x = np.linspace(max(original.start, 0.0), original.end, 397)
+    if original.skeleton is None:  # each rotation channel drives a node of its own name
+        for name, ch in original.channels.items():
+            d = np.einsum("ij,ij->i", ch.curve.sample(x), back.channels[f"{name}_rotation"].curve.sample(x))
+            assert np.rad2deg(2 * np.arccos(np.clip(np.abs(d), 0, 1))).max() <= 0.0105, name
+        return
+    a, b = _origins(original, x), _origins(back, x)
+    extent = max(float(np.max(np.abs(v))) for v in a.values()) + 1e-9
+    depth = len(original.skeleton.joints)  # type: ignore[union-attr]
+    # each joint's rotation is within 0.01 degrees: positions within that angle times the reach,
+    # summed down the chain, plus float32 rounding
+    tolerance = depth * np.deg2rad(0.01) * extent + 1e-5 * extent
+    for name in a:
+        assert np.max(np.abs(a[name] - b[name])) <= tolerance, (example.stem, name)
+
+
+def test_exact_channels_are_written_as_glTF_plays_them(tmp_path: Path) -> None:
+    t = np.array([0.0, 0.4, 1.0, 1.7, 2.5])
+    rng = np.random.default_rng(3)
+    p = rng.normal(size=(5, 3))
+    q = rng.normal(size=(5, 4))
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    curves = {
+        "step_v": ScalarChannel(t, p, "step"),
+        "linear_v": ScalarChannel(t, p, "linear"),
+        **{f"{m}_v": ScalarChannel(t, p, m) for m in ("catmull-rom", "natural", "pchip", "akima", "tcb")},
+        "slerp_r": RotationChannel(t, q, "slerp"),
+        "step_r": RotationChannel(t, q, "step"),
+        "long_r": RotationChannel(t, q, "slerp", shortest=False),  # half turns split in two
+        "hermite_r": RotationChannel(t, q, "hermite"),
+    }
+    clip = Clip.from_channels({k.replace("-", "_"): c for k, c in curves.items()}, end=2.5)
+    data, report = write(clip, "x.glb")
+    assert all("exact" in line for line in report), report
+    out = tmp_path / "exact.glb"
+    out.write_bytes(data)
+    back = read_clip(str(out))
+    x = np.linspace(-0.2, 2.7, 401)  # not at a key's time: float32 times move a step by 1e-8 s
+    for name, ch in clip.channels.items():
+        kind = "rotation" if ch.kind == "rotation" else "translation"
+        ours, theirs = ch.curve.sample(x), back.channels[f"{name}_{kind}"].curve.sample(x)
+        if ch.kind == "rotation":
+            assert np.max(np.abs(np.abs(np.einsum("ij,ij->i", ours, theirs)) - 1)) < 1e-6, name
+        else:
+            np.testing.assert_allclose(theirs, ours, rtol=1e-6, atol=1e-6, err_msg=name)
+
+
+def test_baked_channels_keep_their_bound_and_are_reported(tmp_path: Path) -> None:
+    t = np.array([0.0, 1.0, 2.0])
+    clip = Clip.from_channels({"eased": ScalarChannel(t, np.array([[0, 0, 0], [1, 2, 3], [0, 1, 0.0]]), "sine-in-out"),
+                               "spun": RotationChannel(t, np.array([[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0.0]]),
+                                                       "squad")})  # fmt: skip
+    for max_error, max_angle in ((1e-4, 0.01), (1e-2, 1.0)):
+        data, report = write(clip, "x.glb", max_error, max_angle)
+        assert sum("baked" in line for line in report) == 2
+        out = tmp_path / "baked.glb"
+        out.write_bytes(data)
+        back = read_clip(str(out))
+        x = np.linspace(0, 2, 2001)
+        v = np.abs(back.channels["eased_translation"].curve.sample(x) - clip.channels["eased"].curve.sample(x))
+        assert v.max() <= max_error * 1.01 + 1e-6
+        d = np.einsum("ij,ij->i", back.channels["spun_rotation"].curve.sample(x), clip.channels["spun"].curve.sample(x))
+        assert np.rad2deg(2 * np.arccos(np.clip(np.abs(d), 0, 1))).max() <= max_angle * 1.05 + 1e-3
+
+
+def test_reduce_keys_keeps_what_the_bound_needs() -> None:
+    t = np.linspace(0, 1, 1001)
+    v = np.stack([t, np.where(t < 0.5, 0.0, 1.0)], axis=1)  # a line and a step
+    keep = reduce_keys(t, v, 1e-9, False)
+    assert 0 in keep and 1000 in keep and len(keep) <= 6
+    assert np.allclose(np.interp(t, t[keep], v[keep, 1]), v[:, 1], atol=1e-9)
+
+
+def test_an_import_of_a_corpus_file_exports_the_same_animation(tmp_path: Path) -> None:
+    for model, anim in (("InterpolationTest", "CubicSpline Rotation"), ("InterpolationTest", "Step Translation"),
+                        ("RiggedFigure", "0"), ("BoxAnimated", "0")):  # fmt: skip
+        src = CORPUS / model / f"{model}.gltf"
+        out = tmp_path / f"{model}.glb"
+        _export(src, out, "--animation", anim)
+        a, b = read_clip(str(src), animation=anim), read_clip(str(out))
+        x = np.linspace(-0.1, a.end + 0.1, 301)
+        for name, ch in a.channels.items():
+            ours, theirs = ch.curve.sample(x), b.channels[name].curve.sample(x)
+            if ch.kind == "rotation":
+                assert np.max(np.abs(np.abs(np.einsum("ij,ij->i", ours, theirs)) - 1)) < 1e-6, (model, name)
+            else:
+                np.testing.assert_allclose(theirs, ours, atol=1e-5, err_msg=f"{model} {name}")
+
+
+# --- the Khronos validator and three.js, where Node is present --------------------------------
+
+NODE = shutil.which("node")
+JS = ROOT / "tests" / "js"
+HAVE_JS = (
+    NODE is not None
+    and (ROOT / "node_modules" / "gltf-validator").is_dir()
+    and (ROOT / "node_modules" / "three").is_dir()
+)
+needs_node = pytest.mark.skipif(not HAVE_JS, reason="Node and the npm test packages (npm ci) are not installed")
+
+
+@needs_node
+@pytest.mark.parametrize("example", EXAMPLES, ids=[p.stem for p in EXAMPLES])
+@pytest.mark.parametrize("suffix", [".glb", ".gltf"])
+def test_the_khronos_validator_finds_no_errors_or_warnings(example: Path, suffix: str, tmp_path: Path) -> None:
+    out = tmp_path / f"{example.stem}{suffix}"
+    _export(example, out)
+    report = json.loads(subprocess.run([NODE, str(JS / "validate.mjs"), str(out)], check=True, capture_output=True,
+                                       text=True, cwd=ROOT).stdout)  # type: ignore[list-item]  # fmt: skip
+    issues = report["issues"]
+    assert issues["numErrors"] == 0 and issues["numWarnings"] == 0, issues["messages"]
+
+
+@needs_node
+@pytest.mark.parametrize("example", EXAMPLES, ids=[p.stem for p in EXAMPLES])
+def test_three_js_plays_what_animcli_samples(example: Path, tmp_path: Path) -> None:
+    out = tmp_path / f"{example.stem}.glb"
+    _export(example, out)
+    clip = read_clip(str(out))
+    x = np.linspace(0, clip.end, 23)
+    played = json.loads(subprocess.run([NODE, str(JS / "play.mjs"), str(out), ",".join(map(repr, x.tolist()))],
+                                       check=True, capture_output=True, text=True, cwd=ROOT).stdout)  # type: ignore[list-item]  # fmt: skip
+    for node, values in played.items():
+        for path, key in (("translation", "position"), ("rotation", "quaternion"), ("scale", "scale")):
+            name = f"{node}_{path}"
+            if name not in clip.channels:
+                continue
+            ours = clip.channels[name].curve.sample(x)
+            theirs = np.array(values[key])
+            if path == "rotation":
+                theirs = theirs[:, [3, 0, 1, 2]]
+                assert np.max(np.abs(np.abs(np.einsum("ij,ij->i", ours, theirs)) - 1)) < 1e-6, name
+            else:
+                np.testing.assert_allclose(theirs, ours, atol=1e-5, err_msg=name)
