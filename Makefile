@@ -24,7 +24,14 @@ demo: $(STAMP)
 	@echo "demo: samples in out/arm.csv ($$(wc -l < out/arm.csv) lines); plots out/arm.png, out/head-modes.png;"
 	@echo "      animations out/arm.gif, out/robot.gif, out/tumble.gif"
 
-test: $(STAMP)
+# test-only oracles from npm (Khronos glTF-Validator, three.js), pinned by package-lock.json; where npm
+# is absent the tests that need them skip with a one-line reason
+NODE_STAMP := node_modules/.installed
+$(NODE_STAMP): package.json package-lock.json
+	@if command -v npm >/dev/null 2>&1; then npm ci --ignore-scripts --no-audit --no-fund --loglevel=error && touch $(NODE_STAMP); \
+	else echo "npm not found: the glTF-Validator and three.js tests will skip"; fi
+
+test: $(STAMP) $(NODE_STAMP)
 	$(BIN)/python -m pytest
 
 lint: $(STAMP)
@@ -39,4 +46,4 @@ fuzz: $(STAMP)
 	ANIMCLI_FUZZ_EXAMPLES=3000 $(BIN)/python -m pytest tests/test_fuzz.py tests/test_loader.py -k "fail_cleanly or only_clip_error"
 
 clean:
-	rm -rf $(VENV) out .pytest_cache .mypy_cache .ruff_cache
+	rm -rf $(VENV) out .pytest_cache .mypy_cache .ruff_cache node_modules

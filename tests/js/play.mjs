@@ -1,0 +1,40 @@
+// Play the first animation of a glTF file with three.js (GLTFLoader + AnimationMixer, headless)
+// and print each node's position, quaternion (x, y, z, w) and scale at the given times as JSON.
+// Usage: node tests/js/play.mjs FILE.glb T1,T2,...
+import { readFileSync } from "node:fs";
+import { AnimationMixer, LoopOnce } from "three";
+import { GLTFLoader } from "three/examples/jsm/loaders/GLTFLoader.js";
+
+const [path, timesText] = process.argv.slice(2);
+const bytes = readFileSync(path);
+const buffer = bytes.buffer.slice(bytes.byteOffset, bytes.byteOffset + bytes.byteLength);
+new GLTFLoader().parse(
+  buffer,
+  "",
+  (gltf) => {
+    const mixer = new AnimationMixer(gltf.scene);
+    const action = mixer.clipAction(gltf.animations[0]);
+    action.setLoop(LoopOnce, 1);
+    action.clampWhenFinished = true;
+    action.play();
+    const nodes = [];
+    gltf.scene.traverse((o) => {
+      if (o.name) nodes.push(o);
+    });
+    const out = {};
+    for (const o of nodes) out[o.name] = { position: [], quaternion: [], scale: [] };
+    for (const t of timesText.split(",").map(Number)) {
+      mixer.setTime(t);
+      for (const o of nodes) {
+        out[o.name].position.push(o.position.toArray());
+        out[o.name].quaternion.push(o.quaternion.toArray());
+        out[o.name].scale.push(o.scale.toArray());
+      }
+    }
+    console.log(JSON.stringify(out));
+  },
+  (error) => {
+    console.error(String(error));
+    process.exit(1);
+  },
+);
