@@ -14,7 +14,7 @@ import time
 
 import numpy as np
 
-from . import curves_cases, kinematics_cases, large_clip_checks, output_cases
+from . import curves_cases, gltf_cases, kinematics_cases, large_clip_checks, output_cases
 from .checks import checks
 from .harness import header, row
 
@@ -34,6 +34,7 @@ def main() -> int:
             "curves": lambda: [*curves_cases.scalar_cases(rng), curves_cases.bezier_case(rng)],
             "rotations": lambda: curves_cases.rotation_cases(rng),
             "kinematics": lambda: kinematics_cases.cases(rng),
+            "gltf": lambda: [gltf_cases.import_case()],
             "output": lambda: [output_cases.csv_case(rng, folder), output_cases.render_case(folder),
                                output_cases.startup_case(folder)],
         }  # fmt: skip
