@@ -329,3 +329,14 @@ def test_import_writes_a_clip_that_loads_back_to_the_same_samples(model: str, tm
         pose = [p.origin() for p in original.skeleton.poses(original.sample(x), frames, np.pi / 180)]  # type: ignore[union-attr]
         again = [p.origin() for p in back.skeleton.poses(back.sample(x), frames, np.pi / 180)]  # type: ignore[union-attr]
         np.testing.assert_allclose(np.array(again), np.array(pose), rtol=0, atol=1e-12)
+
+
+def test_channels_that_target_no_node_are_skipped_with_one_warning() -> None:
+    doc = copy.deepcopy(GOOD)
+    anim = doc["animations"][0]
+    anim["channels"].append({"sampler": 0, "target": {"path": "pointer",
+                                                      "extensions": {"KHR_animation_pointer": {"pointer": "/x"}}}})  # fmt: skip
+    clip = _load(doc)
+    assert list(clip.channels) == ["thing_translation"]
+    notes = [str(w) for w in clip.warnings]
+    assert len(notes) == 1 and "skipped channels that target no node transform: animations[0].channels[1]" in notes[0]

@@ -58,7 +58,8 @@ def test_exported_skeletons_play_the_clip_within_the_bounds(example: Path, suffi
         assert np.max(np.abs(a[name] - b[name])) <= tolerance, (example.stem, name)
 
 
-def test_exact_channels_are_written_as_glTF_plays_them(tmp_path: Path) -> None:
+def every_mode_clip() -> Clip:
+    """A clip with a channel of every mode glTF plays exactly."""
     t = np.array([0.0, 0.4, 1.0, 1.7, 2.5])
     rng = np.random.default_rng(3)
     p = rng.normal(size=(5, 3))
@@ -73,7 +74,11 @@ def test_exact_channels_are_written_as_glTF_plays_them(tmp_path: Path) -> None:
         "long_r": RotationChannel(t, q, "slerp", shortest=False),  # half turns split in two
         "hermite_r": RotationChannel(t, q, "hermite"),
     }
-    clip = Clip.from_channels({k.replace("-", "_"): c for k, c in curves.items()}, end=2.5)
+    return Clip.from_channels({k.replace("-", "_"): c for k, c in curves.items()}, end=2.5)
+
+
+def test_exact_channels_are_written_as_glTF_plays_them(tmp_path: Path) -> None:
+    clip = every_mode_clip()
     data, report = write(clip, "x.glb")
     assert all("exact" in line for line in report), report
     out = tmp_path / "exact.glb"
@@ -115,9 +120,13 @@ def test_reduce_keys_keeps_what_the_bound_needs() -> None:
     assert np.allclose(np.interp(t, t[keep], v[keep, 1]), v[:, 1], atol=1e-9)
 
 
+CORPUS_ANIMATIONS = [(m, str(a)) for m in ("AnimatedCube", "AnimatedTriangle", "BoxAnimated", "RiggedFigure",
+                                             "RiggedSimple", "SimpleSkin") for a in (0,)]  # fmt: skip
+CORPUS_ANIMATIONS += [("InterpolationTest", str(a)) for a in range(9)]
+
+
 def test_an_import_of_a_corpus_file_exports_the_same_animation(tmp_path: Path) -> None:
-    for model, anim in (("InterpolationTest", "CubicSpline Rotation"), ("InterpolationTest", "Step Translation"),
-                        ("RiggedFigure", "0"), ("BoxAnimated", "0")):  # fmt: skip
+    for model, anim in CORPUS_ANIMATIONS:
         src = CORPUS / model / f"{model}.gltf"
         out = tmp_path / f"{model}.glb"
         _export(src, out, "--animation", anim)
@@ -143,23 +152,42 @@ HAVE_JS = (
 needs_node = pytest.mark.skipif(not HAVE_JS, reason="Node and the npm test packages (npm ci) are not installed")
 
 
+def _validate(path: Path) -> None:
+    report = json.loads(subprocess.run([NODE, str(JS / "validate.mjs"), str(path)], check=True, capture_output=True,
+                                       text=True, cwd=ROOT).stdout)  # type: ignore[list-item]  # fmt: skip
+    issues = report["issues"]
+    assert issues["numErrors"] == 0 and issues["numWarnings"] == 0, (path.name, issues["messages"])
+
+
 @needs_node
 @pytest.mark.parametrize("example", EXAMPLES, ids=[p.stem for p in EXAMPLES])
 @pytest.mark.parametrize("suffix", [".glb", ".gltf"])
 def test_the_khronos_validator_finds_no_errors_or_warnings(example: Path, suffix: str, tmp_path: Path) -> None:
     out = tmp_path / f"{example.stem}{suffix}"
     _export(example, out)
-    report = json.loads(subprocess.run([NODE, str(JS / "validate.mjs"), str(out)], check=True, capture_output=True,
-                                       text=True, cwd=ROOT).stdout)  # type: ignore[list-item]  # fmt: skip
-    issues = report["issues"]
-    assert issues["numErrors"] == 0 and issues["numWarnings"] == 0, issues["messages"]
+    _validate(out)
 
 
 @needs_node
-@pytest.mark.parametrize("example", EXAMPLES, ids=[p.stem for p in EXAMPLES])
-def test_three_js_plays_what_animcli_samples(example: Path, tmp_path: Path) -> None:
-    out = tmp_path / f"{example.stem}.glb"
-    _export(example, out)
+def test_the_validator_passes_every_mode_and_every_corpus_re_export(tmp_path: Path) -> None:
+    for suffix in (".glb", ".gltf"):
+        data, _ = write(every_mode_clip(), f"modes{suffix}")
+        (tmp_path / f"modes{suffix}").write_bytes(data)
+        _validate(tmp_path / f"modes{suffix}")
+    for model, anim in CORPUS_ANIMATIONS:
+        out = tmp_path / f"{model}{anim}.glb"
+        _export(CORPUS / model / f"{model}.gltf", out, "--animation", anim)
+        _validate(out)
+
+
+@needs_node
+@pytest.mark.parametrize("example", [*EXAMPLES, None], ids=[*(p.stem for p in EXAMPLES), "every-mode"])
+def test_three_js_plays_what_animcli_samples(example: Path | None, tmp_path: Path) -> None:
+    out = tmp_path / "played.glb"
+    if example is None:
+        out.write_bytes(write(every_mode_clip(), "modes.glb")[0])
+    else:
+        _export(example, out)
     clip = read_clip(str(out))
     x = np.linspace(0, clip.end, 23)
     played = json.loads(subprocess.run([NODE, str(JS / "play.mjs"), str(out), ",".join(map(repr, x.tolist()))],
