@@ -334,8 +334,8 @@ def test_import_writes_a_clip_that_loads_back_to_the_same_samples(model: str, tm
 def test_channels_that_target_no_node_are_skipped_with_one_warning() -> None:
     doc = copy.deepcopy(GOOD)
     anim = doc["animations"][0]
-    anim["channels"].append({"sampler": 0, "target": {"path": "pointer",
-                                                      "extensions": {"KHR_animation_pointer": {"pointer": "/x"}}}})  # fmt: skip
+    pointer = {"KHR_animation_pointer": {"pointer": "/materials/0/pbrMetallicRoughness/baseColorFactor"}}
+    anim["channels"].append({"sampler": 0, "target": {"path": "pointer", "extensions": pointer}})
     clip = _load(doc)
     assert list(clip.channels) == ["thing_translation"]
     notes = [str(w) for w in clip.warnings]
