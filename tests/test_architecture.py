@@ -44,6 +44,8 @@ GLTF_SAMPLES = Path(__file__).resolve().parent / "data" / "corpus" / "gltf"
 
 def _sample(reader: str, suffix: str) -> bytes:
     """A file each reader reads, for each of its suffixes."""
+    if reader == "bvh":
+        return (GLTF_SAMPLES.parent / "bvh" / "bvhio_example.bvh").read_bytes()
     if reader == "gltf":
         name = "BoxAnimated/BoxAnimated.glb" if suffix == ".glb" else "AnimatedTriangle/AnimatedTriangle.embedded.gltf"
         return (GLTF_SAMPLES / name).read_bytes()

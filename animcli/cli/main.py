@@ -184,24 +184,28 @@ def export(clip: str, output: str, max_error: float, max_angle: float, animation
 @click.argument("source", metavar="FILE")
 @click.option("-o", "--output", metavar="OUT.yaml", help="Write the clip here (atomically) instead of standard output.")
 @animation_option
+@click.option("--bvh-offsets", type=click.Choice(["replace", "add"]), default=None,
+              help="BVH position channels replace a joint's OFFSET (default, as Blender) or add to it.")  # fmt: skip
 @handles_errors
-def import_(source: str, output: str | None, animation: str | None) -> None:
-    """Write any readable file (a glTF animation, or a clip) as an editable YAML clip.
+def import_(source: str, output: str | None, animation: str | None, bvh_offsets: str | None) -> None:
+    """Write any readable file (a glTF animation, a BVH take, a clip) as an editable YAML clip.
 
     \b
     Examples:
       animcli import character.glb -o character.yaml
       animcli import InterpolationTest.gltf --animation "CubicSpline Rotation" -o cubic.yaml
       animcli import walk.gltf | animcli check -
+      animcli import take.bvh -o take.yaml
 
     Keys go in the columnar form (one list per field), every number in its shortest exact
     text, so the clip loads back to the same samples; the file's node hierarchy becomes the
     skeleton.
     """
+    from ..formats import read_clip as read_any
     from ..formats.yaml_clip import dump
 
     check_output_target(output, [source])
-    loaded = read_clip(source, animation)
+    loaded = read_any(source, animation=animation, bvh_offsets=bvh_offsets)
     for w in loaded.warnings:
         warn(w)
     with text_output(output) as fh:

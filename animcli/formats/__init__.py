@@ -75,6 +75,10 @@ def _sniff_gltf(data: bytes) -> bool:
     return sniff(data)
 
 
+def _sniff_bvh(data: bytes) -> bool:
+    return data.lstrip(b"\xef\xbb\xbf \t\r\n")[:9].upper() == b"HIERARCHY"
+
+
 def _is_text(data: bytes) -> bool:
     return b"\x00" not in data[:4096]
 
@@ -84,6 +88,8 @@ READERS: dict[str, Reader] = {
     for r in (
         Reader("gltf", (".gltf", ".glb"), "glTF 2.0 (one animation: --animation NAME|INDEX, default 0)",
                "animcli.formats.gltf:read", _sniff_gltf, ("animation",)),
+        Reader("bvh", (".bvh",), "BVH motion capture (position channels replace OFFSETs; --bvh-offsets add)",
+               "animcli.formats.bvh:read", _sniff_bvh, ("bvh_offsets",)),
         Reader("yaml", (".yaml", ".yml", ".json"), "animcli clip, YAML format 1, or the same clip as JSON",
                "animcli.loader:loads", _is_text),
     )
@@ -185,7 +191,8 @@ def read_clip_bytes(data: bytes, name: str, **options: Any) -> Clip:
     return reader_for(name, data).read(data, name, **options)
 
 
-def load(path: str | os.PathLike[str]) -> Clip:
-    """A clip from the file at ``path``, in any readable format (``-`` is a file name here)."""
+def load(path: str | os.PathLike[str], **options: Any) -> Clip:
+    """A clip from the file at ``path``, in any readable format (``-`` is a file name here).
+    ``options``: ``animation=`` (glTF: a name or index), ``bvh_offsets="add"`` (BVH)."""
     name = os.fspath(path)
-    return read_clip_bytes(read_file_bytes(name), name)
+    return read_clip_bytes(read_file_bytes(name), name, **options)

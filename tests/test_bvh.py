@@ -1,0 +1,194 @@
+"""BVH files as clips (issue 14, reading): forward kinematics equal to the numbers bvhio and
+bvh-python publish for the corpus files; the variants of real files; located errors."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from corpus_readers import CORPUS
+
+from animcli.errors import ClipError
+from animcli.formats import load, read_clip_bytes
+
+BVH = CORPUS / "bvh"
+
+
+def _origins(clip, frames: np.ndarray, samples=None) -> dict[str, np.ndarray]:  # type: ignore[no-untyped-def]
+    x = frames / clip.fps
+    samples = samples if samples is not None else clip.sample(x)
+    poses = clip.skeleton.poses(samples, len(x), np.pi / 180)
+    return {j.name: p.origin() for j, p in zip(clip.skeleton.joints, poses, strict=True)}
+
+
+def test_forward_kinematics_equals_bvhio() -> None:
+    clip = load(BVH / "bvhio_example.bvh")
+    expected = json.loads((BVH / "bvhio_example.expected.json").read_text())
+    # the rest pose: every channel zero
+    rest = {
+        n: (np.zeros((1, 3)) if ch.kind == "vector" else np.array([[1.0, 0, 0, 0]])) for n, ch in clip.channels.items()
+    }
+    got = _origins(clip, np.zeros(1), rest)
+    for row in expected["rest_pose_world_positions"]:
+        np.testing.assert_allclose(got[row["joint"]][0], row["position"], atol=1e-5, err_msg=row["joint"])
+    # frame 0 under RotY(180°) · Scale(0.0254), and frame 1 minus frame 0 under Scale(2.54), as bvhio's README
+    got = _origins(clip, np.array([0.0, 1.0]))
+    turn = np.diag([-1.0, 1.0, -1.0])
+    for row in expected["frame0_world_positions_root_scale0.0254_rotY180"]:
+        if row["joint"] != "Root":
+            np.testing.assert_allclose(turn @ got[row["joint"]][0] * 0.0254, row["position"], atol=2e-5)
+    for row in expected["delta_frame1_minus_frame0_root_scale2.54"]:
+        if row["joint"] != "Root":
+            delta = (got[row["joint"]][1] - got[row["joint"]][0]) * 2.54
+            np.testing.assert_allclose(delta, row["position"], atol=2e-4, err_msg=row["joint"])
+
+
+@pytest.mark.parametrize("name", ["bvhpython_test_freebvh.bvh", "bvhpython_test_mocapbank.bvh"])
+def test_frames_offsets_and_channel_values_equal_bvh_python(name: str) -> None:
+    facts = json.loads((BVH / "bvhpython.expected.json").read_text())["files"][name]
+    clip = load(BVH / name)
+    sanitize = lambda s: s.replace(":", "_")  # noqa: E731
+    key_count = {len(ch.key_times) for ch in clip.channels.values()}
+    assert key_count == {facts["nframes"]}
+    assert abs(1 / clip.fps - facts["frame_time"]) < 1e-5 and clip.fps == 30
+    joints = [j.name for j in clip.skeleton.joints]  # type: ignore[union-attr]
+    assert len(joints) == facts["n_joints_incl_root"] and joints[0] == sanitize(facts["root"])
+    for index, joint in facts.get("joint_order_spotchecks", {}).items():
+        assert joints[int(index)] == sanitize(joint)
+    for joint, offset in facts["joint_offsets"].items():
+        j = clip.skeleton.joints[joints.index(sanitize(joint))]  # type: ignore[union-attr]
+        if isinstance(j.translate, list):
+            np.testing.assert_allclose(j.translate, offset)
+    for row in facts["frame_channel_values"]:
+        j, channel, frame = sanitize(row["joint"]), row["channel"], row["frame"]
+        if channel.endswith("position"):
+            value = clip.channels[f"{j}_translation"].curve.sample(np.array([frame / clip.fps]))[0][
+                "XYZ".index(channel[0])
+            ]
+        else:
+            curve = clip.channels[f"{j}_rotation"].curve
+            value = np.rad2deg(curve.euler_keys[frame, curve.order.index(channel[0])])  # type: ignore[union-attr,index]
+        assert value == pytest.approx(row["value"], abs=1e-9), row
+
+
+def test_at_each_frame_the_file_values_come_back() -> None:
+    clip = load(BVH / "bvhpython_test_mocapbank.bvh")
+    text = (BVH / "bvhpython_test_mocapbank.bvh").read_text()
+    frames = np.array([[float(v) for v in line.split()] for line in text.split("Frame Time:")[1].splitlines()[1:]
+                       if line.strip()])  # fmt: skip
+    hips = clip.channels["Hips_translation"].curve.sample(np.arange(len(frames)) / clip.fps)
+    np.testing.assert_array_equal(hips, frames[:, :3])
+
+
+VARIANTS = """HIERARCHY\r
+ROOT  root joint\r
+{\r
+\tOFFSET 1 2 3\r
+\tCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\r
+\tJOINT 1st:arm\r
+\t{\r
+\t\tOFFSET 0 5 0\r
+\t\tCHANNELS 4 Xrotation Yposition Zrotation Yrotation\r
+\t\tJOINT hand\r
+\t\t{\r
+\t\t\tOFFSET 0 4 0\r
+\t\t\tCHANNELS 0\r
+\t\t\tEnd Site\r
+\t\t\t{\r
+\t\t\t\tOFFSET 0 1 0\r
+\t\t\t}\r
+\t\t}\r
+\t}\r
+}\r
+ROOT other\r
+{\r
+\tOFFSET 10 0 0\r
+\tCHANNELS 1 Yrotation\r
+}\r
+MOTION\r
+Frames: 2\r
+Frame Time: 0.0416667\r
+0 0 0 0 0 0   30 1.5 0 0   45  \r
+\r
+1 1 1 90 0 0 0 0 0 10 90\t\r
+"""
+
+
+def _rot(axis: str, degrees: float) -> np.ndarray:
+    c, s = np.cos(np.deg2rad(degrees)), np.sin(np.deg2rad(degrees))
+    i, j = {"X": (1, 2), "Y": (2, 0), "Z": (0, 1)}[axis]
+    m = np.eye(3)
+    m[i, i], m[i, j], m[j, i], m[j, j] = c, -s, s, c
+    return m
+
+
+def test_every_variant_of_real_files_is_read() -> None:
+    clip = read_clip_bytes(VARIANTS.encode(), "<stdin>")  # told by its HIERARCHY line
+    assert clip.fps == 24 and [j.name for j in clip.skeleton.joints] == ["root_joint", "_1st_arm", "hand", "other"]  # type: ignore[union-attr]
+    got = _origins(clip, np.array([0.0, 1.0]))
+    for f, (pos, zr, xr, yr, ax, ay, az_, ayy, other) in enumerate(
+        [([0, 0, 0], 0, 0, 0, 30, 1.5, 0, 0, 45), ([1, 1, 1], 90, 0, 0, 0, 0, 0, 10, 90)]
+    ):
+        root_r = _rot("Z", zr) @ _rot("X", xr) @ _rot("Y", yr)
+        root_t = np.array(pos, float)  # position channels replace the OFFSET
+        arm_t = np.array([0.0, ay, 0.0])  # Yposition replaces y only; x and z keep the OFFSET's 0 and 0
+        arm_r = _rot("X", ax) @ _rot("Z", az_) @ _rot("Y", ayy)
+        arm = root_t + root_r @ arm_t
+        hand = arm + root_r @ arm_r @ np.array([0.0, 4.0, 0.0])
+        np.testing.assert_allclose(got["root_joint"][f], root_t, atol=1e-12)
+        np.testing.assert_allclose(got["_1st_arm"][f], arm, atol=1e-12)
+        np.testing.assert_allclose(got["hand"][f], hand, atol=1e-12)
+        np.testing.assert_allclose(got["other"][f], [10, 0, 0], atol=1e-12)
+        assert other in (45, 90)
+    added = load_text_with(VARIANTS, bvh_offsets="add")
+    np.testing.assert_allclose(added.channels["root_joint_translation"].curve.sample(np.array([0.0]))[0], [1, 2, 3])
+    np.testing.assert_allclose(added.channels["_1st_arm_translation"].curve.sample(np.array([0.0]))[0], [0, 6.5, 0])
+
+
+def load_text_with(text: str, **options: str):  # type: ignore[no-untyped-def]
+    return read_clip_bytes(text.encode(), "take.bvh", **options)
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        (
+            lambda t: t.replace("0 0 0 0 0 0   30 1.5 0 0   45", "0 0 0 0 0 0   30 1.5 0 0"),
+            "take.bvh:29:1: MOTION frame 0: expected 11 numbers, found 10",
+        ),
+        (
+            lambda t: t.replace("CHANNELS 4 Xrotation", "CHANNELS 5 Xrotation"),
+            "take.bvh:9:1: CHANNELS says 5 and lists 4",
+        ),
+        (lambda t: t.replace("Frames: 2", "Frames: -2"), "take.bvh:27: the frame count must be positive, found -2"),
+        (lambda t: t.replace("\t}\r\n}\r\nROOT", "\t}\r\nROOT"), "ROOT inside a joint"),
+        (lambda t: t.replace(" 45  ", " 4x5  "), "take.bvh:29:28: MOTION frame 0: '4x5' is not a finite number"),
+        (
+            lambda t: t.replace("Xrotation Yrotation\r", "Xrotation Wrotation\r"),
+            "take.bvh:5: unknown channel 'Wrotation'",
+        ),
+    ],
+)
+def test_malformed_files_end_with_one_located_error(change, message: str) -> None:  # type: ignore[no-untyped-def]
+    with pytest.raises(ClipError) as info:
+        load_text_with(change(VARIANTS))
+    assert message in str(info.value)
+    assert "\n" not in str(info.value)
+
+
+@pytest.mark.parametrize("name", sorted(p.name for p in BVH.glob("*.bvh")))
+def test_import_writes_a_clip_with_the_same_joint_positions(name: str, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    from click.testing import CliRunner
+
+    from animcli.cli.main import cli
+
+    out = tmp_path / "take.yaml"
+    result = CliRunner().invoke(cli, ["import", str(BVH / name), "-o", str(out)])
+    assert result.exit_code == 0, result.output
+    a, b = load(BVH / name), load(out)
+    frames = np.linspace(0, len(next(iter(a.channels.values())).key_times) - 1, 37)
+    got_a, got_b = _origins(a, frames), _origins(b, frames)
+    size = max(float(np.max(np.abs(v))) for v in got_a.values())
+    for joint in got_a:
+        np.testing.assert_allclose(got_b[joint], got_a[joint], atol=1e-9 * size, rtol=0)
