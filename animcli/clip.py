@@ -117,6 +117,18 @@ class Clip:
                 out[name] = ch.curve.sample(t)
         return out
 
+    def joint_positions(self, times: ArrayLike) -> dict[str, Array]:
+        """World origin of every skeleton joint at ``times (M,)``: ``{joint: (M, 2) | (M, 3)}``
+        (the skeleton's dimension), in the clip's length units. ``ValueError`` without a skeleton."""
+        if self.skeleton is None:
+            raise ValueError("the clip has no skeleton")
+        t = np.asarray(times, dtype=np.float64).reshape(-1)
+        used = self.skeleton.channels_used()
+        scale = np.pi / 180 if self.units == "degrees" else 1.0
+        poses = self.skeleton.poses(self.sample(t, [n for n in self.channels if n in used]), len(t), scale)
+        dim = self.skeleton.dim
+        return {j.name: p.origin()[:, :dim] for j, p in zip(self.skeleton.joints, poses, strict=True)}
+
     def derivative(self, times: ArrayLike, names: list[str] | None = None) -> dict[str, Array]:
         """Time derivatives: value units per second, or world angular velocity ``(M, 3)`` in
         the clip's angle units per second for rotation channels."""

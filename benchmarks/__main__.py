@@ -14,7 +14,7 @@ import time
 
 import numpy as np
 
-from . import curves_cases, gltf_cases, kinematics_cases, large_clip_checks, output_cases
+from . import bvh_cases, curves_cases, gltf_cases, kinematics_cases, large_clip_checks, output_cases
 from .checks import checks
 from .harness import header, row
 
@@ -35,6 +35,7 @@ def main() -> int:
             "rotations": lambda: curves_cases.rotation_cases(rng),
             "kinematics": lambda: kinematics_cases.cases(rng),
             "gltf": lambda: [gltf_cases.import_case()],
+            "bvh": lambda: bvh_cases.cases(folder),
             "output": lambda: [output_cases.csv_case(rng, folder), output_cases.render_case(folder),
                                output_cases.startup_case(folder)],
         }  # fmt: skip
@@ -48,6 +49,9 @@ def main() -> int:
         if not only or "checks" in only:
             print()
             for line in checks(folder):
+                print(line, flush=True)
+        if not only or "bvh" in only:
+            for line in bvh_cases.checks(folder):
                 print(line, flush=True)
         if not only or "large" in only:
             print()

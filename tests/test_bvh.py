@@ -192,3 +192,29 @@ def test_import_writes_a_clip_with_the_same_joint_positions(name: str, tmp_path)
     size = max(float(np.max(np.abs(v))) for v in got_a.values())
     for joint in got_a:
         np.testing.assert_allclose(got_b[joint], got_a[joint], atol=1e-9 * size, rtol=0)
+
+
+def _all_frames(clip) -> dict[str, np.ndarray]:  # type: ignore[no-untyped-def]
+    x = next(iter(clip.channels.values())).key_times
+    poses = clip.skeleton.poses(clip.sample(x), len(x), np.pi / 180)
+    return {j.name: p.origin() for j, p in zip(clip.skeleton.joints, poses, strict=True)}
+
+
+@pytest.mark.parametrize("name", sorted(p.name for p in BVH.glob("*.bvh")))
+def test_world_positions_equal_pybvh_and_bvhio(name: str) -> None:
+    """pybvh computes in float64: 1e-12 of the skeleton's size; bvhio in float32: 1e-6 of it."""
+    pybvh = pytest.importorskip("pybvh")
+    bvhio = pytest.importorskip("bvhio")
+    clip = load(BVH / name)
+    ours = _all_frames(clip)
+    size = max(float(np.max(np.abs(v))) for v in ours.values())
+    theirs = pybvh.read_bvh_file(str(BVH / name))
+    stacked = np.stack([ours[n.replace(":", "_")] for n in theirs.joint_names], axis=1)
+    assert np.max(np.abs(stacked - theirs.joint_positions())) <= 1e-12 * size
+    root = bvhio.readAsHierarchy(str(BVH / name))
+    frames = len(next(iter(clip.channels.values())).key_times)
+    for f in sorted({0, frames // 2, frames - 1}):
+        root.loadPose(f)
+        for joint, _, _ in root.layout():
+            np.testing.assert_allclose(np.array(joint.PositionWorld), ours[joint.Name.replace(":", "_")][f],
+                                       atol=1e-6 * size, rtol=0)  # fmt: skip

@@ -77,6 +77,7 @@ def cli() -> None:
 @channels_option
 @rotations_option("Rotation columns (angles in the clip's units)")
 @click.option("--joints", is_flag=True, help="Append each skeleton joint's world origin (JOINT.px, .py, .pz).")
+@click.option("--no-channels", is_flag=True, help="With --joints: only the time and the joint columns.")
 @click.option("--derivative", is_flag=True, help="Append time derivatives (angular velocity for rotations).")
 @click.option("--format", "fmt", type=click.Choice(TABLES), help="Table format (default: from -o, else csv).")
 @click.option("--precision", type=click.IntRange(1, 17), metavar="DIGITS",
@@ -86,8 +87,8 @@ def cli() -> None:
 @handles_errors
 def interpolate(clip: str, output: str | None, fps: float | None, step: float | None, samples: int | None,
                 times: list[float] | None, start: float | None, end: float | None, channels: str | None,
-                rep: Representation, joints: bool, derivative: bool, fmt: str | None, precision: int | None,
-                max_samples: int, animation: str | None) -> None:  # fmt: skip
+                rep: Representation, joints: bool, no_channels: bool, derivative: bool, fmt: str | None,
+                precision: int | None, max_samples: int, animation: str | None) -> None:  # fmt: skip
     """Sample a clip's channels to CSV, TSV or JSON.
 
     \b
@@ -96,6 +97,7 @@ def interpolate(clip: str, output: str | None, fps: float | None, step: float | 
       animcli interpolate arm.yaml -o arm.csv --fps 60
       animcli interpolate arm.yaml --times 0,0.5,1 --channels theta1,head
       animcli interpolate arm.yaml --rotations euler:ZYX --derivative --format json
+      animcli interpolate take.bvh --joints --no-channels -o positions.csv
       cat arm.yaml | animcli interpolate - | python -c "import pandas, sys; print(pandas.read_csv(sys.stdin))"
 
     Columns: t, then per channel in file order: NAME (scalar), NAME.0 NAME.1 ... (vector),
@@ -108,8 +110,10 @@ def interpolate(clip: str, output: str | None, fps: float | None, step: float | 
     TimeGrid.check_flags(fps=fps, step=step, samples=samples, times=times, start=start, end=end)
     check_output_target(output, [clip])
     writer = writer_for(output, "table", fmt)
+    if no_channels and not joints:
+        raise click.UsageError("--no-channels goes with --joints (there would be no columns)")
     loaded = read_clip(clip, animation)
-    names = pick_channels(list(loaded.channels), channels)
+    names = [] if no_channels else pick_channels(list(loaded.channels), channels)
     grid = TimeGrid.for_clip(loaded.start, loaded.end, loaded.fps, fps=fps, step=step, samples=samples,
                              times=times, start=start, end=end, max_samples=max_samples)  # fmt: skip
     spec = TableSpec(loaded, names, rep, derivative, joints)
