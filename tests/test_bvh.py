@@ -218,3 +218,56 @@ def test_world_positions_equal_pybvh_and_bvhio(name: str) -> None:
         for joint, _, _ in root.layout():
             np.testing.assert_allclose(np.array(joint.PositionWorld), ours[joint.Name.replace(":", "_")][f],
                                        atol=1e-6 * size, rtol=0)  # fmt: skip
+
+
+def _export_bvh(source, out, *flags: str) -> None:  # type: ignore[no-untyped-def]
+    from click.testing import CliRunner
+
+    from animcli.cli.main import cli
+
+    result = CliRunner().invoke(cli, ["export", str(source), "-o", str(out), *flags])
+    assert result.exit_code == 0, result.output
+
+
+@pytest.mark.parametrize("name", sorted(p.name for p in BVH.glob("*.bvh")))
+@pytest.mark.parametrize("order", ["keep", "ZXY", "XYZ"])
+def test_import_export_import_gives_the_same_positions(name: str, order: str, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    out = tmp_path / "again.bvh"
+    _export_bvh(BVH / name, out, "--order", order)
+    a, b = _all_frames(load(BVH / name)), _all_frames(load(out))
+    size = max(float(np.max(np.abs(v))) for v in a.values())
+    for joint in a:
+        np.testing.assert_allclose(b[joint], a[joint], atol=1e-9 * size, rtol=0, err_msg=joint)
+    pybvh = pytest.importorskip("pybvh")  # an independent reader reads the written file to the same positions
+    theirs = pybvh.read_bvh_file(str(out))
+    stacked = np.stack([a[n] for n in theirs.joint_names], axis=1)
+    assert np.max(np.abs(stacked - theirs.joint_positions())) <= 1e-9 * size
+
+
+@pytest.mark.parametrize("example", ["arm", "robot", "sway"])
+def test_a_yaml_skeleton_exports_to_bvh_with_its_positions(example: str, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    src = CORPUS.parent.parent.parent / "examples" / f"{example}.yaml"
+    out = tmp_path / f"{example}.bvh"
+    _export_bvh(src, out)
+    clip, back = load(src), load(out)
+    frames = np.arange(round((clip.end - clip.start) * clip.fps) + 1)
+    x = clip.start + frames / clip.fps
+    a, b = clip.joint_positions(x), back.joint_positions(frames / back.fps)
+    size = max(float(np.max(np.abs(v))) for v in a.values()) + 1e-12
+    for joint, pos in a.items():
+        padded = np.hstack((pos, np.zeros((len(pos), 3 - pos.shape[1]))))  # a 2D skeleton lies in the XY plane
+        np.testing.assert_allclose(b[joint], padded, atol=1e-9 * size, rtol=0, err_msg=joint)
+
+
+def test_a_joint_scale_other_than_one_is_refused(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    text = (
+        "channels:\n  a: {keys: [[0, 0], [1, 90]]}\nskeleton:\n  arm: {rotate: a, scale: 2, draw: [[0, 0], [1, 0]]}\n"
+    )
+    src = tmp_path / "scaled.yaml"
+    src.write_text(text + "\n")
+    from click.testing import CliRunner
+
+    from animcli.cli.main import cli
+
+    result = CliRunner().invoke(cli, ["export", str(src), "-o", str(tmp_path / "x.bvh")])
+    assert result.exit_code == 1 and "joint 'arm' has a scale other than 1" in result.output

@@ -149,21 +149,28 @@ def check(clip: str, animation: str | None) -> None:
 
 @cli.command()
 @click.argument("clip", metavar="CLIP")
-@click.option("-o", "--output", required=True, metavar="OUT.gltf|OUT.glb",
-              help="The glTF file: .glb binary, .gltf with the buffer embedded.")  # fmt: skip
+@click.option("-o", "--output", required=True, metavar="OUT.gltf|OUT.glb|OUT.bvh",
+              help="The file: .glb binary glTF, .gltf with the buffer embedded, or .bvh.")  # fmt: skip
 @click.option("--max-error", type=click.FloatRange(min=0, min_open=True), default=1e-4, show_default=True,
               help="Baked channels stay this close to the clip (its value units).")  # fmt: skip
 @click.option("--max-angle", type=click.FloatRange(min=0, min_open=True), default=0.01, show_default=True,
               help="Baked rotations stay this close to the clip (degrees).")  # fmt: skip
+@click.option("--order", default="ZXY", show_default=True, metavar="ORDER|keep",
+              help="BVH: the rotation channels' order (intrinsic), or keep each BVH joint's own.")  # fmt: skip
+@click.option(
+    "--fps", type=click.FloatRange(min=0, min_open=True), help="BVH: frames per second (default: the clip's)."
+)
 @animation_option
 @handles_errors
-def export(clip: str, output: str, max_error: float, max_angle: float, animation: str | None) -> None:
-    """Write a clip as a glTF 2.0 animation (skeleton as nodes) for Blender, three.js, Godot, ...
+def export(clip: str, output: str, max_error: float, max_angle: float, order: str, fps: float | None,
+           animation: str | None) -> None:  # fmt: skip
+    """Write a clip as a glTF 2.0 animation (skeleton as nodes) for Blender, three.js, Godot, ..., or as BVH.
 
     \b
     Examples:
       animcli export arm.yaml -o arm.glb
       animcli export robot.yaml -o robot.gltf --max-angle 0.1
+      animcli export take.bvh -o again.bvh --order keep      # BVH: frames at the clip's fps
 
     Exact where glTF allows (step, linear, slerp, the cubic modes with their slopes, rotation
     hermite); everything else is baked to LINEAR keys within --max-error / --max-angle. One
@@ -172,11 +179,16 @@ def export(clip: str, output: str, max_error: float, max_angle: float, animation
     from ..formats.gltf_export import write
     from ..output.atomic import atomic_file
 
-    if not output.lower().endswith((".gltf", ".glb")):
-        raise click.BadParameter("name a .gltf or .glb file", param_hint="-o")
+    if not output.lower().endswith((".gltf", ".glb", ".bvh")):
+        raise click.BadParameter("name a .gltf, .glb or .bvh file", param_hint="-o")
     check_output_target(output, [clip])
     loaded = read_clip(clip, animation)
-    data, report = write(loaded, output, max_error, max_angle)
+    if output.lower().endswith(".bvh"):
+        from ..formats.bvh_export import write as write_bvh
+
+        data, report = write_bvh(loaded, order, fps).encode(), list[str]()
+    else:
+        data, report = write(loaded, output, max_error, max_angle)
     with atomic_file(output, "wb") as fh:
         fh.write(data)
     for line in report:

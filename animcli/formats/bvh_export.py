@@ -1,0 +1,97 @@
+"""A clip's skeleton written as BVH (``animcli export CLIP -o OUT.bvh``).
+
+Each joint's static translate is its OFFSET; a joint whose translate is animated (and every root)
+gets position channels, written as the full position (they replace the OFFSET when read, as
+Blender and bvhio read them). Rotations are written as intrinsic Euler angles in ``order`` (``ZXY``
+by default, the CMU convention; ``keep`` keeps a BVH joint's own order), kept continuous from frame
+to frame. Frames are at the clip's fps (or ``fps``) from its start; every number is written in its
+shortest round-trip text, so reading back gives the same pose. A 2D skeleton lies in the XY plane.
+Joint scale that is not 1 has no BVH form and is refused, naming the joint.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .. import rotations as rot
+from ..clip import Clip
+from ..errors import ClipError
+from ..output.angle_columns import continuous_triples
+from ..skeleton import Joint, _entries, _rotation
+
+Array = NDArray[np.float64]
+
+
+def _order_of(clip: Clip, j: Joint, order: str) -> str:
+    if order != "keep":
+        return order
+    if j.rotate.kind == "channel":
+        curve = clip.channels[j.rotate.channel].curve
+        own = getattr(curve, "order", "ZXY")
+        if own.isupper() and len(set(own)) == 3:
+            return str(own)
+    return "ZXY"
+
+
+def write(clip: Clip, order: str = "ZXY", fps: float | None = None) -> str:
+    """The BVH text of ``clip``'s skeleton."""
+    sk = clip.skeleton
+    if sk is None:
+        raise ClipError("export to BVH needs a skeleton, and this clip has none", file=clip.source)
+    if order != "keep" and (len(order) != 3 or set(order) != set("XYZ")):
+        raise ClipError(f"--order is three axes of XYZ in upper case (intrinsic) or 'keep', found {order!r}",
+                        file=clip.source)  # fmt: skip
+    rate = fps or clip.fps
+    count = int(np.floor((clip.end - clip.start) * rate + 1e-9)) + 1
+    t = clip.start + np.arange(count) / rate
+    samples = clip.sample(t, list(sk.channels_used()))
+    scale = np.pi / 180 if clip.units == "degrees" else 1.0
+    children: dict[int, list[int]] = {}
+    for i, j in enumerate(sk.joints):
+        children.setdefault(j.parent, []).append(i)
+    columns: list[Array] = []
+    lines = ["HIERARCHY"]
+
+    def joint(i: int, depth: int) -> None:
+        j = sk.joints[i]
+        pad = "\t" * depth
+        s = _entries(j.scale, samples, 3, 1.0)
+        if not isinstance(j.scale, str) and len(j.scale) == 1:
+            s = [s[0]] * 3
+        if any(np.any(np.asarray(v) != 1.0) for v in s):
+            raise ClipError(f"joint {j.name!r} has a scale other than 1, which BVH cannot write", file=clip.source)
+        translate = [np.broadcast_to(np.asarray(v, dtype=np.float64), (count,)) for v in _entries(j.translate,
+                     samples, 3, 0.0)]  # fmt: skip
+        position = np.stack(translate, axis=1)
+        animated = j.parent < 0 or bool(np.any(position != position[:1]))
+        axes = _order_of(clip, j, order)
+        m = _rotation(j.rotate, samples, count, scale)
+        mat = np.stack([np.stack([np.broadcast_to(np.asarray(e, dtype=np.float64), (count,)) for e in row], axis=1)
+                        for row in m], axis=1)  # fmt: skip
+        q = rot.quat_from_matrix(mat)
+        angles = np.rad2deg(continuous_triples(rot.euler_from_quat(q, axes), False))
+        lines.append(f"{pad}{'ROOT' if j.parent < 0 else 'JOINT'} {j.name}")
+        lines.append(f"{pad}{{")
+        lines.append(f"{pad}\tOFFSET " + " ".join(repr(float(v)) for v in position[0]))
+        names = [f"{a}position" for a in "XYZ"] if animated else []
+        names += [f"{a}rotation" for a in axes]
+        lines.append(f"{pad}\tCHANNELS {len(names)} " + " ".join(names))
+        if animated:
+            columns.extend(position.T)
+        columns.extend(angles.T)
+        if children.get(i):
+            for c in children[i]:
+                joint(c, depth + 1)
+        else:
+            tip = next((s.points[-1] for s in j.shapes if s.kind == "polyline" and len(s.points)), np.zeros(3))
+            end = " ".join(repr(float(v)) for v in tip)
+            lines.extend([f"{pad}\tEnd Site", f"{pad}\t{{", f"{pad}\t\tOFFSET {end}", f"{pad}\t}}"])
+        lines.append(f"{pad}}}")
+
+    for root in children.get(-1, []):
+        joint(root, 0)
+    table = np.stack(columns, axis=1)
+    lines += ["MOTION", f"Frames: {count}", f"Frame Time: {1.0 / rate!r}"]
+    lines += [" ".join(map(repr, row)) for row in table.tolist()]
+    return "\n".join(lines) + "\n"
