@@ -271,3 +271,23 @@ def test_a_joint_scale_other_than_one_is_refused(tmp_path) -> None:  # type: ign
 
     result = CliRunner().invoke(cli, ["export", str(src), "-o", str(tmp_path / "x.bvh")])
     assert result.exit_code == 1 and "joint 'arm' has a scale other than 1" in result.output
+
+
+def test_import_interp_euler_gives_back_the_files_own_angles(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    from click.testing import CliRunner
+
+    from animcli.cli.main import cli
+
+    name = "bvhpython_test_mocapbank.bvh"
+    out = tmp_path / "take.yaml"
+    result = CliRunner().invoke(cli, ["import", str(BVH / name), "--interp", "euler", "-o", str(out)])
+    assert result.exit_code == 0, result.output
+    clip = load(out)
+    text = (BVH / name).read_text()
+    frames = np.array([[float(v) for v in line.split()] for line in text.split("Frame Time:")[1].splitlines()[1:]
+                       if line.strip()])  # fmt: skip
+    chest = clip.channels["Chest_rotation"]
+    assert chest.modes[0] == "euler" and chest.curve.order == "ZXY"  # type: ignore[union-attr]
+    got = np.rad2deg(chest.curve.euler_angles(np.arange(len(frames)) / clip.fps))  # type: ignore[union-attr]
+    np.testing.assert_allclose(got, frames[:, 6:9], rtol=0, atol=1e-12)
+    assert clip.channels["Hips_translation"].modes[0] == "linear"  # positions keep theirs: euler is no scalar mode

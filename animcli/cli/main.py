@@ -8,6 +8,7 @@ import click
 import numpy as np
 
 from .. import __version__
+from ..clip import Clip
 from ..curves.rotation_modes import ROTATION_MODE_TABLE
 from ..curves.scalar_modes import SCALAR_MODE_TABLE
 from ..formats import READERS, writers
@@ -196,14 +197,35 @@ def export(clip: str, output: str, max_error: float, max_angle: float, order: st
     click.echo(f"animcli: wrote {output} ({len(data):,} bytes)", err=True)
 
 
+def _reinterpolate(clip: Clip, mode: str) -> None:
+    """Every channel whose kind has ``mode`` interpolated by it (``--interp`` of import)."""
+    from ..errors import UsageError, suggestion
+
+    both = [*SCALAR_MODE_TABLE, *ROTATION_MODE_TABLE]
+    if mode not in both:
+        raise UsageError(f"unknown mode {mode!r}{suggestion(mode, both)}")
+    for ch in clip.channels.values():
+        table = ROTATION_MODE_TABLE if ch.kind == "rotation" else SCALAR_MODE_TABLE
+        if mode in table:
+            ch.curve = ch.curve.with_mode(mode)  # type: ignore[assignment]
+            ch.modes = list(ch.curve.modes)
+
+
 @cli.command("import")
 @click.argument("source", metavar="FILE")
 @click.option("-o", "--output", metavar="OUT.yaml", help="Write the clip here (atomically) instead of standard output.")
 @animation_option
 @click.option("--bvh-offsets", type=click.Choice(["replace", "add"]), default=None,
               help="BVH position channels replace a joint's OFFSET (default, as Blender) or add to it.")  # fmt: skip
+@click.option(
+    "--interp",
+    metavar="MODE",
+    default=None,
+    help="Interpolate the imported keys by MODE instead (each channel kind that has it; e.g. euler).",
+)
 @handles_errors
-def import_(source: str, output: str | None, animation: str | None, bvh_offsets: str | None) -> None:
+def import_(source: str, output: str | None, animation: str | None, bvh_offsets: str | None,
+            interp: str | None) -> None:  # fmt: skip
     """Write any readable file (a glTF animation, a BVH take, a clip) as an editable YAML clip.
 
     \b
@@ -212,6 +234,7 @@ def import_(source: str, output: str | None, animation: str | None, bvh_offsets:
       animcli import InterpolationTest.gltf --animation "CubicSpline Rotation" -o cubic.yaml
       animcli import walk.gltf | animcli check -
       animcli import take.bvh -o take.yaml
+      animcli import take.bvh --interp euler -o take.yaml   # the file's own angles at every frame
 
     Keys go in the columnar form (one list per field), every number in its shortest exact
     text, so the clip loads back to the same samples; the file's node hierarchy becomes the
@@ -222,6 +245,8 @@ def import_(source: str, output: str | None, animation: str | None, bvh_offsets:
 
     check_output_target(output, [source])
     loaded = read_any(source, animation=animation, bvh_offsets=bvh_offsets)
+    if interp is not None:
+        _reinterpolate(loaded, interp)
     for w in loaded.warnings:
         warn(w)
     with text_output(output) as fh:

@@ -275,6 +275,10 @@ def read(data: bytes, source: str, bvh_offsets: str = "replace") -> Clip:
         if order:
             full = order + "".join(a for a in "ZXY" if a not in order)
             clip.rotation_info[f"{name}_rotation"] = _info(full)
+            channel = clip.channels[f"{name}_rotation"]
+            cols = [j.first_channel + j.channels.index(f"{a}rotation") for a in order]
+            written = np.hstack((frames[:, cols], np.zeros((len(frames), 3 - len(order)))))
+            channel.written_angles = written  # the file's own degrees, in the joint's order
     return clip
 
 

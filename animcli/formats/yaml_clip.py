@@ -68,7 +68,12 @@ def _channel(name: str, ch: Channel) -> list[str]:
     if isinstance(curve, RotationChannel):
         if not curve.shortest:
             lines.insert(2, "    shortest: false")
-        lines.append(f"      quat: {_list(curve.written)}")
+        angles = ch.written_angles
+        if angles is not None and np.all(np.isfinite(angles)):  # Euler keys as written (a BVH take's degrees)
+            lines.insert(2, f"    order: {curve.order}")
+            lines.append(f"      euler: {_list(angles)}")
+        else:
+            lines.append(f"      quat: {_list(curve.written)}")
     else:
         assert isinstance(curve, ScalarChannel)
         lines.append(f"      v: {_list(curve.values if curve.vector else curve.values[:, 0])}")
