@@ -238,7 +238,8 @@ def test_import_export_import_gives_the_same_positions(name: str, order: str, tm
     size = max(float(np.max(np.abs(v))) for v in a.values())
     for joint in a:
         np.testing.assert_allclose(b[joint], a[joint], atol=1e-9 * size, rtol=0, err_msg=joint)
-    pybvh = pytest.importorskip("pybvh")  # an independent reader reads the written file to the same positions
+    _bvhio_agrees(out, a, size)  # independent readers read the written file to the same positions
+    pybvh = pytest.importorskip("pybvh")
     theirs = pybvh.read_bvh_file(str(out))
     stacked = np.stack([a[n] for n in theirs.joint_names], axis=1)
     assert np.max(np.abs(stacked - theirs.joint_positions())) <= 1e-9 * size
@@ -291,3 +292,52 @@ def test_import_interp_euler_gives_back_the_files_own_angles(tmp_path) -> None: 
     got = np.rad2deg(chest.curve.euler_angles(np.arange(len(frames)) / clip.fps))  # type: ignore[union-attr]
     np.testing.assert_allclose(got, frames[:, 6:9], rtol=0, atol=1e-12)
     assert clip.channels["Hips_translation"].modes[0] == "linear"  # positions keep theirs: euler is no scalar mode
+
+
+# mixed orders per joint, CRLF, tabs, a 0-channel joint (pybvh models none: MIXED3 gives it channels)
+MIXED = "\r\n".join([
+    "HIERARCHY", "ROOT hips", "{", "\tOFFSET 0 0 0",
+    "\tCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation",
+    "\tJOINT spine", "\t{", "\t\tOFFSET 0 5 0", "\t\tCHANNELS 3 Xrotation Yrotation Zrotation",
+    "\t\tJOINT neck", "\t\t{", "\t\t\tOFFSET 0 4 1", "\t\t\tCHANNELS 0",
+    "\t\t\tJOINT head", "\t\t\t{", "\t\t\t\tOFFSET 0 2 0", "\t\t\t\tCHANNELS 3 Yrotation Zrotation Xrotation",
+    "\t\t\t\tEnd Site", "\t\t\t\t{", "\t\t\t\t\tOFFSET 0 1 0", "\t\t\t\t}", "\t\t\t}", "\t\t}", "\t}",
+    "\tJOINT leg", "\t{", "\t\tOFFSET 2 -1 0", "\t\tCHANNELS 3 Zrotation Yrotation Xrotation",
+    "\t\tEnd Site", "\t\t{", "\t\t\tOFFSET 0 -6 0", "\t\t}", "\t}", "}",
+    "MOTION", "Frames: 3", "Frame Time: 0.0333333",
+    "1 2 3 10 20 30 40 -50 60 70 80 -90 15 25 35",
+    "1.5 2 3.5 -10 25 31 44 -55 66 77 -88 99 16 26 36",
+    "2 2.5 4 170 -80 5 -40 50 -160 0 89 1 -170 0 10", "",
+])  # fmt: skip
+MIXED3 = (MIXED.replace("\t\t\tCHANNELS 0\r\n", "\t\t\tCHANNELS 3 Xrotation Zrotation Yrotation\r\n")
+          .replace("70 80 -90 15", "70 80 -90 1 2 3 15").replace("77 -88 99 16", "77 -88 99 4 5 6 16")
+          .replace("0 89 1 -170", "0 89 1 7 8 9 -170"))  # fmt: skip
+
+
+def _bvhio_agrees(path, ours, size) -> None:  # type: ignore[no-untyped-def]
+    bvhio = pytest.importorskip("bvhio")
+    root = bvhio.readAsHierarchy(str(path))
+    frames = len(next(iter(ours.values())))
+    for f in sorted({0, frames // 2, frames - 1}):
+        root.loadPose(f)
+        for joint, _, _ in root.layout():
+            np.testing.assert_allclose(np.array(joint.PositionWorld), ours[joint.Name.replace(":", "_")][f],
+                                       atol=1e-6 * size, rtol=0)  # fmt: skip
+
+
+@pytest.mark.parametrize("text", [MIXED, MIXED3], ids=["zero-channel-joint", "three-channels"])
+def test_generated_variants_agree_with_the_oracles_and_so_do_the_files_written(text: str, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    path = tmp_path / "mixed.bvh"
+    path.write_bytes(text.encode())
+    ours = _all_frames(load(path))
+    size = max(float(np.max(np.abs(v))) for v in ours.values())
+    _bvhio_agrees(path, ours, size)
+    written = tmp_path / "written.bvh"
+    _export_bvh(path, written, "--order", "keep")
+    _bvhio_agrees(written, ours, size)
+    if text is MIXED3:
+        pybvh = pytest.importorskip("pybvh")
+        for source in (path, written):
+            theirs = pybvh.read_bvh_file(str(source))
+            stacked = np.stack([ours[n] for n in theirs.joint_names], axis=1)
+            assert np.max(np.abs(stacked - theirs.joint_positions())) <= 1e-12 * size

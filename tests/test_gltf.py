@@ -340,3 +340,14 @@ def test_channels_that_target_no_node_are_skipped_with_one_warning() -> None:
     assert list(clip.channels) == ["thing_translation"]
     notes = [str(w) for w in clip.warnings]
     assert len(notes) == 1 and "skipped channels that target no node transform: animations[0].channels[1]" in notes[0]
+
+
+def test_rotation_keys_off_unit_length_are_renormalised_with_one_warning() -> None:
+    for scale, warned in ((1.0003, False), (0.9, True)):
+        keys = np.array([[0, 0, 0, 1], [0, 0.6, 0, 0.8], [0.6, 0, 0, 0.8]], dtype="<f4") * scale
+        doc = _file([0, 1, 2], keys.tobytes(), {"componentType": 5126, "count": 3, "type": "VEC4"}, path="rotation")
+        clip = _load(doc)
+        notes = [str(w) for w in clip.warnings]
+        assert len(notes) == warned, notes
+        q = clip.channels["thing_rotation"].curve.sample(np.array([1.0]))[0]
+        np.testing.assert_allclose(q, [0.8, 0, 0.6, 0], atol=1e-7)
