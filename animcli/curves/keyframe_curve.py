@@ -99,7 +99,8 @@ class KeyframeCurve:
         self._inv_length = 1.0 / np.diff(self.times) if len(self.times) > 1 else np.ones(nseg)
         self._ease_names: list[str] = []
         self._ease_codes = np.full(nseg, -1, dtype=np.intp)
-        self._css = np.tile(CSS_DEFAULT, (nseg, 1))
+        self._css_source: Sequence[Mapping[str, Any]] = ()  # the keys' options, read by _css when needed
+        self._css_cache: Array | None = None
 
     # -- sampling ---------------------------------------------------------------------------
 
@@ -165,7 +166,16 @@ class KeyframeCurve:
         order = [self._ease_names.index(e) if e is not None else -1 for e in segment_eases]
         self._ease_codes = np.array(order, dtype=np.intp)[codes_of(eases[:-1], segment_eases)] if nseg > 0 \
             else np.zeros(0, dtype=np.intp)  # fmt: skip
-        self._css = bezier_params(options, nseg)
+        self._css_source, self._css_cache = options, None
+
+    @property
+    def _css(self) -> Array:
+        """``(nseg, 4)``: each segment's cubic-bezier parameters, worked out when first needed."""
+        if self._css_cache is None:
+            nseg = max(len(self.times) - 1, 1)
+            source = self._css_source
+            self._css_cache = bezier_params(source, nseg) if source else np.tile(CSS_DEFAULT, (nseg, 1))
+        return self._css_cache
 
     def _eased(self, segment: NDArray[np.intp], u: Array) -> tuple[Array, Array]:
         """``(e(u), de/du)`` of each sample's segment easing (``u`` itself where none)."""

@@ -79,18 +79,25 @@ class RotationChannel(KeyframeCurve):
         ek = None if euler_keys is None else np.asarray(euler_keys, dtype=np.float64)
         self.shortest, self.euler_keys, self.options = shortest, ek, opts
         self._set_eases(eases, opts)
-        self._math: dict[str, Mode] = {}
+        self._math: dict[str, Mode] = {}  # each mode's per-key work, done once when first sampled
         self._codes = np.zeros(max(k - 1, 0), dtype=np.intp)
+        self._names: list[str] = []
         if k > 1:
-            names = sorted(distinct(self.modes[:-1]))
-            for name in names:
-                math = ROTATION_MODE_TABLE[name].math
-                if math.uses_written_keys:
-                    self._math[name] = math(t, written, order, ek, tangents=_tangents(t, written, opts))  # type: ignore[call-arg]
-                else:
-                    self._math[name] = math(t, q, order, ek)
-            self._names = names
-            self._codes = codes_of(self.modes[:-1], names)
+            self._names = sorted(distinct(self.modes[:-1]))
+            self._codes = codes_of(self.modes[:-1], self._names)
+        self._on_arc = all(ROTATION_MODE_TABLE[n].on_arc for n in self._names)
+
+    def _mode(self, name: str) -> Mode:
+        """The segment math of mode ``name`` for these keys (built on first use)."""
+        if name not in self._math:
+            math = ROTATION_MODE_TABLE[name].math
+            t, ek = self.times, self.euler_keys
+            if math.uses_written_keys:
+                tangents = _tangents(t, self.written, self.options)
+                self._math[name] = math(t, self.written, self.order, ek, tangents=tangents)  # type: ignore[call-arg]
+            else:
+                self._math[name] = math(t, self.quats, self.order, ek)
+        return self._math[name]
 
     def with_mode(self, interp: str) -> RotationChannel:
         """The same keys, easing and extrapolation, interpolated by another mode."""
@@ -131,7 +138,7 @@ class RotationChannel(KeyframeCurve):
 
     def _key_angles(self) -> Array:
         """The keys' Euler angles ``(K, 3)`` as the euler mode uses them (radians)."""
-        math = self._math.get("euler")
+        math = self._mode("euler") if "euler" in self._names else None
         if isinstance(math, Euler):
             return math.e
         return Euler(self.times, self.quats, self.order, self.euler_keys).e
@@ -158,15 +165,21 @@ class RotationChannel(KeyframeCurve):
             np.clip(u, 0.0, 1.0, out=u)
             u, du = self._eased(seg.index, u)
             du_dt = du_dt * du
-        if len(self._math) == 1:
-            out = _segment_math(next(iter(self._math.values())), order, seg, u)
+        if order == VALUE and self._on_arc and not self._ease_names:
+            # samples exactly at keys (a take sampled at its own frames) are the keys: no segment math
+            last = u == 1.0
+            if np.all((u == 0.0) | last):
+                out = np.where(last[:, None], seg.take(q[1:]), seg.take(q[:-1]))
+                return pin_ends(out, t, times, q[0], q[-1], seg, False, hold_ends)
+        if len(self._names) == 1:
+            out = _segment_math(self._mode(self._names[0]), order, seg, u)
         else:
             out = np.empty((len(t), self._width(order)))
             codes = self._codes[seg.index]
             for code, name in enumerate(self._names):
                 rows = np.nonzero(codes == code)[0]
                 if len(rows):
-                    out[rows] = _segment_math(self._math[name], order, seg.subset(rows), u[rows])
+                    out[rows] = _segment_math(self._mode(name), order, seg.subset(rows), u[rows])
         if order == RATE:
             out *= np.asarray(du_dt)[:, None] if np.ndim(du_dt) else du_dt
         elif order == VALUE:

@@ -19,7 +19,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from . import slopes as slope_rules
 from .easing import css_cubic_bezier, ease
-from .keyframe_curve import NO_OPTIONS, KeyframeCurve, bezier_params, checked_modes, codes_of, distinct
+from .keyframe_curve import NO_OPTIONS, KeyframeCurve, checked_modes, codes_of, distinct
 from .scalar_modes import CUBIC_MODES, SCALAR_MODE_TABLE, SCALAR_MODES
 from .timeline import SCALAR_EXTRAPOLATION, Segments, pin_ends, segments
 
@@ -98,7 +98,7 @@ class ScalarChannel(KeyframeCurve):
             self._coef[cubic, 2] = (3 * delta - 2 * m0 - m1) / hh
             self._coef[cubic, 3] = (m0 + m1 - 2 * delta) / (hh * hh)
         self._special = ~np.isin(families, ("step", "linear", "cubic"))
-        self._css = bezier_params(self.options, nseg)
+        self._css_source, self._css_cache = self.options, None
         self._any_special = bool(np.any(self._special))
         self._all_linear = bool(np.all(families == "linear"))
         self._lengths = h
