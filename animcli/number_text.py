@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-PARALLEL_ROWS = 100_000  # below this a helper process is not worth starting
+PARALLEL_CELLS = 800_000  # numbers in the table below which a helper process is not worth starting
 
 
 def number_formatter(precision: int | None) -> Callable[[float], str]:
@@ -55,9 +55,10 @@ def _format_task(args: tuple[Any, str, int | None]) -> str:
 
 
 def formatted_blocks(blocks: Iterable[NDArray[np.float64]], sep: str, precision: int | None,
-                     expected_rows: int = 0) -> Iterator[str]:  # fmt: skip
-    """Text of each block, in order; alternate blocks go to a helper process for long tables."""
-    ctx = _fork_context() if expected_rows >= PARALLEL_ROWS else None
+                     expected_cells: int = 0) -> Iterator[str]:  # fmt: skip
+    """Text of each block, in order; alternate blocks go to a helper process for large tables
+    (``expected_cells``: rows times columns)."""
+    ctx = _fork_context() if expected_cells >= PARALLEL_CELLS else None
     if ctx is None:
         for block in blocks:
             yield format_block(block, sep, precision)

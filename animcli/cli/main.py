@@ -118,8 +118,10 @@ def interpolate(clip: str, output: str | None, fps: float | None, step: float | 
     grid = TimeGrid.for_clip(loaded.start, loaded.end, loaded.fps, fps=fps, step=step, samples=samples,
                              times=times, start=start, end=end, max_samples=max_samples)  # fmt: skip
     spec = TableSpec(loaded, names, rep, derivative, joints)
+    header = spec.header()
+    rows = min(8192, max(256, 262_144 // len(header)))  # blocks of about the same size, however wide the table
     with text_output(output) as fh:
-        writer.write(fh, spec.header(), spec.chunks(grid.blocks()), precision, len(grid))
+        writer.write(fh, header, spec.chunks(grid.blocks(rows)), precision, len(grid))
 
 
 @cli.command()

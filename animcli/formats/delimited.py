@@ -22,7 +22,7 @@ def write_delimited(fh: IO[str], header: list[str], blocks: Iterable[Array], sep
                     expected_rows: int = 0) -> None:  # fmt: skip
     """Rows separated by ``sep``, written block by block (each block flushed, for pipes)."""
     fh.write(sep.join(header) + "\n")
-    for text in formatted_blocks(blocks, sep, precision, expected_rows):
+    for text in formatted_blocks(blocks, sep, precision, expected_rows * len(header)):
         fh.write(text)
         fh.flush()
 
