@@ -351,3 +351,20 @@ def test_rotation_keys_off_unit_length_are_renormalised_with_one_warning() -> No
         assert len(notes) == warned, notes
         q = clip.channels["thing_rotation"].curve.sample(np.array([1.0]))[0]
         np.testing.assert_allclose(q, [0.8, 0, 0.6, 0], atol=1e-7)
+
+
+def test_a_matrix_node_is_decomposed_and_a_sheared_one_refused() -> None:
+    turn = Rotation.from_euler("z", 30, degrees=True).as_matrix() * [2.0, 1.0, 1.0]
+    m = np.eye(4)
+    m[:3, :3], m[:3, 3] = turn, [1, 2, 3]
+    nodes = [{"name": "thing", "children": [1]}, {"name": "child", "matrix": m.T.reshape(-1).tolist()}]
+    doc = _file([0, 1], np.zeros((2, 3), "<f4").tobytes(), {"componentType": 5126, "count": 2, "type": "VEC3"},
+                nodes=nodes)  # fmt: skip
+    clip = _load(doc)
+    origin = clip.joint_positions([0.0])["child"][0]
+    np.testing.assert_allclose(origin, [1, 2, 3], atol=1e-12)
+    sheared = m.copy()
+    sheared[0, 1] += 0.3
+    nodes[1]["matrix"] = sheared.T.reshape(-1).tolist()
+    with pytest.raises(ClipError, match="nodes\\[1\\].matrix: node 'child' has a matrix with shear"):
+        _load(doc)
