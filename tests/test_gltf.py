@@ -366,5 +366,5 @@ def test_a_matrix_node_is_decomposed_and_a_sheared_one_refused() -> None:
     sheared = m.copy()
     sheared[0, 1] += 0.3
     nodes[1]["matrix"] = sheared.T.reshape(-1).tolist()
-    with pytest.raises(ClipError, match="nodes\\[1\\].matrix: node 'child' has a matrix with shear"):
+    with pytest.raises(ClipError, match=r"nodes\[1\].matrix: node 'child' has a matrix with shear"):
         _load(doc)
