@@ -98,5 +98,24 @@ def checks(folder: str) -> Iterator[str]:
     t0 = time.perf_counter()
     subprocess.run(cmd, check=True)
     took = time.perf_counter() - t0
+    script = (
+        "import sys, animcli; c = animcli.load(sys.argv[1]); "
+        "c.joint_positions(next(iter(c.channels.values())).key_times)"
+    )
+    tiny = os.path.join(folder, "tiny.bvh")
+    with open(path) as fh:
+        head, motion = fh.read().split("MOTION\n")
+    frames = motion.splitlines()[2:4]  # the same hierarchy, two frames
+    with open(tiny, "w") as fh:
+        fh.write(head + "MOTION\nFrames: 2\nFrame Time: 0.008333\n" + "\n".join(frames) + "\n")
+    from .large_clip_checks import measured
+
+    _, big_peak = measured([sys.executable, "-c", script, path])
+    _, small_peak = measured([sys.executable, "-c", script, tiny])
+    size = os.path.getsize(path) / 1e6
+    above = big_peak - small_peak
+    verdict = "ok" if above <= 4 * size else "MISS"
+    yield (f"memory of animcli.load + joint_positions for take.bvh: {above:.0f} MB above a 2-frame file, "
+           f"{above / size:.1f}x the file's {size:.0f} MB (limit 4x) {verdict}")  # fmt: skip
     yield (f"interpolate take.bvh --joints --no-channels ({os.path.getsize(path) / 1e6:.0f} MB, {FRAMES:,} frames) "
            f"to CSV: {took:.2f} s (limit 2 s) {'ok' if took < 2 else 'MISS'}")  # fmt: skip
