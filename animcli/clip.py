@@ -19,6 +19,26 @@ if TYPE_CHECKING:
 
 Array = NDArray[np.float64]
 NAME_RE = re.compile(r"[A-Za-z_][A-Za-z0-9_-]*\Z")  # channel and joint names: safe as column names
+_UNSAFE = re.compile(r"[^A-Za-z0-9_-]")
+
+
+def channel_names(written: list[str | None], unnamed: str) -> list[str]:
+    """Names from other tools (glTF nodes, BVH joints) as channel and joint names: characters outside
+    ``[A-Za-z0-9_-]`` become ``_``, a leading digit or ``-`` gets a ``_`` in front, a missing name is
+    ``<unnamed><index>``, and a name already taken (or ``t``) gets ``_2``, ``_3``, ... in order."""
+    out: list[str] = []
+    taken: set[str] = set()
+    for i, raw in enumerate(written):
+        name = _UNSAFE.sub("_", raw) if raw else f"{unnamed}{i}"
+        if not re.match(r"[A-Za-z_]", name):
+            name = "_" + name
+        base, n = name, 1
+        while name in taken or name == "t":
+            n += 1
+            name = f"{base}_{n}"
+        taken.add(name)
+        out.append(name)
+    return out
 
 
 @dataclass

@@ -229,6 +229,15 @@ def _rotation(r: Rotate, samples: Mapping[str, Array], frames: int, scale: float
     return _matrix_entries(rot.quat_from_axis_angle(axis, angle))
 
 
+def rotation_quats(r: Rotate, samples: Mapping[str, Array], frames: int, angle_scale: float) -> Array:
+    """A joint's local rotation over ``frames`` frames as unit quaternions ``(frames, 4)`` w, x, y, z
+    (from sampled channels as :meth:`Skeleton.poses` takes them; angles in file units)."""
+    m = _rotation(r, samples, frames, angle_scale)
+    mat = np.stack([np.stack([np.broadcast_to(np.asarray(e, dtype=np.float64), (frames,)) for e in row], axis=1)
+                    for row in m], axis=1)  # fmt: skip
+    return rot.quat_from_matrix(mat)
+
+
 def _local(joint: Joint, samples: Mapping[str, Array], frames: int, angle_scale: float):  # type: ignore[no-untyped-def]
     """``T · R · S`` as 3×3 entries ``R·S`` (columns scaled) and the translation."""
     t = _entries(joint.translate, samples, 3, 0.0)

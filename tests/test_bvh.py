@@ -140,7 +140,9 @@ def test_every_variant_of_real_files_is_read() -> None:
         np.testing.assert_allclose(got["_1st_arm"][f], arm, atol=1e-12)
         np.testing.assert_allclose(got["hand"][f], hand, atol=1e-12)
         np.testing.assert_allclose(got["other"][f], [10, 0, 0], atol=1e-12)
-        assert other in (45, 90)
+        turn = clip.channels["other_rotation"].curve.sample(np.array([f / clip.fps]))[0]
+        half = np.deg2rad(other) / 2  # a lone Yrotation turns about y only
+        assert abs(abs(float(turn @ [np.cos(half), 0, np.sin(half), 0])) - 1) < 1e-12
     added = load_text_with(VARIANTS, bvh_offsets="add")
     np.testing.assert_allclose(added.channels["root_joint_translation"].curve.sample(np.array([0.0]))[0], [1, 2, 3])
     np.testing.assert_allclose(added.channels["_1st_arm_translation"].curve.sample(np.array([0.0]))[0], [0, 6.5, 0])

@@ -76,7 +76,9 @@ def _sniff_gltf(data: bytes) -> bool:
 
 
 def _sniff_bvh(data: bytes) -> bool:
-    return data.lstrip(b"\xef\xbb\xbf \t\r\n")[:9].upper() == b"HIERARCHY"
+    from .bvh import sniff
+
+    return sniff(data)
 
 
 def _is_text(data: bytes) -> bool:

@@ -11,7 +11,6 @@ taken as exactly ``1/N`` (fps ``N``). Joint names are sanitised as glTF node nam
 
 from __future__ import annotations
 
-import re
 import warnings
 from dataclasses import dataclass, field
 
@@ -19,7 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .. import rotations as rot
-from ..clip import Clip
+from ..clip import Clip, channel_names
 from ..curves.rotation import RotationChannel
 from ..curves.scalar import ScalarChannel
 from ..errors import ClipError
@@ -28,7 +27,6 @@ from ..skeleton import Joint, Rotate, Shape, Skeleton
 Array = NDArray[np.float64]
 AXES = ("X", "Y", "Z")
 CHANNEL_NAMES = {f"{a}{kind}" for a in AXES for kind in ("position", "rotation")}
-_UNSAFE = re.compile(r"[^A-Za-z0-9_-]")
 
 
 def sniff(data: bytes) -> bool:
@@ -199,23 +197,6 @@ def _motion(lines: _Lines, count: int, columns: int) -> Array:
     raise lines.error(f"MOTION: Frames says {count}, the file has {frame} frame lines", line=len(lines.lines))
 
 
-def joint_names(joints: list[BvhJoint]) -> list[str]:
-    """Names as channel and joint names: characters outside ``[A-Za-z0-9_-]`` become ``_``, a
-    leading digit or ``-`` gets a ``_`` in front, a name taken gets ``_2``, ``_3``, ... in file order."""
-    out, taken = [], set()
-    for j in joints:
-        name = _UNSAFE.sub("_", j.name)
-        if not re.match(r"[A-Za-z_]", name):
-            name = "_" + name
-        base, n = name, 1
-        while name in taken or name == "t":
-            n += 1
-            name = f"{base}_{n}"
-        taken.add(name)
-        out.append(name)
-    return out
-
-
 def frame_rate(frame_time: float) -> tuple[float, float]:
     """``(fps, frame time)``: ``1/N`` when the written time is within 1e-5 of it."""
     n = round(1.0 / frame_time)
@@ -234,11 +215,12 @@ def read(data: bytes, source: str, bvh_offsets: str = "replace") -> Clip:
         text = data.decode("latin-1")
     joints, frames, frame_time = parse(text, source)
     fps, frame_time = frame_rate(frame_time)
-    names = joint_names(joints)
+    names = channel_names([j.name for j in joints], "joint")
     # frame k at k / fps when the rate is a whole number (as sample grids place their times)
     times = np.arange(len(frames)) / fps if fps == round(fps) else np.arange(len(frames)) * frame_time
     curves: dict[str, ScalarChannel | RotationChannel] = {}
     skeleton: list[Joint] = []
+    written: dict[str, tuple[str, Array]] = {}  # rotation channels: their order and the file's degrees
     for index, (j, name) in enumerate(zip(joints, names, strict=True)):
         cols = {c: j.first_channel + k for k, c in enumerate(j.channels)}
         translate: list[float | str] | str = list(j.offset.tolist())
@@ -261,6 +243,7 @@ def read(data: bytes, source: str, bvh_offsets: str = "replace") -> Clip:
             radians = np.deg2rad(angles)
             q = rot.quat_from_euler(radians, full)
             curves[f"{name}_rotation"] = RotationChannel(times, q, "slerp", order=full, euler_keys=radians)
+            written[f"{name}_rotation"] = (full, angles)
             rotate = Rotate("channel", channel=f"{name}_rotation")
         shapes = [Shape("polyline", points=np.array([[0.0, 0.0, 0.0], tip])) for tip in
                   [*(c.offset for c in joints if c.parent == index), *j.ends]]  # fmt: skip
@@ -270,15 +253,9 @@ def read(data: bytes, source: str, bvh_offsets: str = "replace") -> Clip:
     clip = Clip.from_channels(curves, name=source.rsplit("/", 1)[-1].rsplit(".", 1)[0] or "take", fps=fps,
                               start=0.0, end=float(times[-1]) if len(times) > 1 else frame_time,
                               skeleton=Skeleton(skeleton, 3), source=source)  # fmt: skip
-    for name, j in zip(names, joints, strict=True):
-        order = "".join(c[0] for c in j.channels if c.endswith("rotation"))
-        if order:
-            full = order + "".join(a for a in "ZXY" if a not in order)
-            clip.rotation_info[f"{name}_rotation"] = _info(full)
-            channel = clip.channels[f"{name}_rotation"]
-            cols = [j.first_channel + j.channels.index(f"{a}rotation") for a in order]
-            written = np.hstack((frames[:, cols], np.zeros((len(frames), 3 - len(order)))))
-            channel.written_angles = written  # the file's own degrees, in the joint's order
+    for name, (full, angles) in written.items():
+        clip.rotation_info[name] = _info(full)
+        clip.channels[name].written_angles = angles  # the file's own degrees, in the joint's order
     return clip
 
 

@@ -18,7 +18,7 @@ from .. import rotations as rot
 from ..clip import Clip
 from ..errors import ClipError
 from ..output.angle_columns import continuous_triples
-from ..skeleton import Joint, _entries, _rotation
+from ..skeleton import Joint, _entries, rotation_quats
 
 Array = NDArray[np.float64]
 
@@ -66,10 +66,7 @@ def write(clip: Clip, order: str = "ZXY", fps: float | None = None) -> str:
         position = np.stack(translate, axis=1)
         animated = j.parent < 0 or bool(np.any(position != position[:1]))
         axes = _order_of(clip, j, order)
-        m = _rotation(j.rotate, samples, count, scale)
-        mat = np.stack([np.stack([np.broadcast_to(np.asarray(e, dtype=np.float64), (count,)) for e in row], axis=1)
-                        for row in m], axis=1)  # fmt: skip
-        q = rot.quat_from_matrix(mat)
+        q = rotation_quats(j.rotate, samples, count, scale)
         angles = np.rad2deg(continuous_triples(rot.euler_from_quat(q, axes), False))
         lines.append(f"{pad}{'ROOT' if j.parent < 0 else 'JOINT'} {j.name}")
         lines.append(f"{pad}{{")

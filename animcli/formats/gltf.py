@@ -17,13 +17,13 @@ from __future__ import annotations
 import base64
 import json
 import os
-import re
 import struct
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from ..clip import channel_names as names_of
 from ..errors import ClipError, ClipWarning
 
 Array = NDArray[np.float64]
@@ -33,7 +33,6 @@ COMPONENTS = {5120: ("<i1", 1, 127.0), 5121: ("<u1", 1, 255.0), 5122: ("<i2", 2,
               5123: ("<u2", 2, 65535.0), 5125: ("<u4", 4, 0.0), 5126: ("<f4", 4, 0.0)}  # fmt: skip
 WIDTHS = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4}
 PATHS = ("translation", "rotation", "scale", "weights")
-_UNSAFE = re.compile(r"[^A-Za-z0-9_-]")
 
 
 def sniff(data: bytes) -> bool:
@@ -231,23 +230,11 @@ class Document:
 
 
 def channel_names(doc: Document) -> list[str]:
-    """Each node's name in channel names: characters outside ``[A-Za-z0-9_-]`` become ``_``, a
-    leading digit (or ``-``) gets a ``_`` in front, an unnamed node is ``node<index>``, and a
-    name already taken gets ``_2``, ``_3``, ... in node order."""
-    out: list[str] = []
-    taken: set[str] = set()
-    for i, node in enumerate(doc.items("nodes")):
-        raw = node.get("name") if isinstance(node, dict) else None
-        name = _UNSAFE.sub("_", raw) if isinstance(raw, str) and raw else f"node{i}"
-        if not re.match(r"[A-Za-z_]", name):
-            name = "_" + name
-        base, n = name, 1
-        while name in taken or name == "t":
-            n += 1
-            name = f"{base}_{n}"
-        taken.add(name)
-        out.append(name)
-    return out
+    """Each node's name in channel names, by :func:`animcli.clip.channel_names` (an unnamed node
+    is ``node<index>``)."""
+    written = [n.get("name") if isinstance(n, dict) and isinstance(n.get("name"), str) else None
+               for n in doc.items("nodes")]  # fmt: skip
+    return names_of(written, "node")
 
 
 def animation_list(doc: Document) -> list[tuple[str, int, float]]:

@@ -29,7 +29,7 @@ from ..curves.rotation import RotationChannel
 from ..curves.scalar import ScalarChannel
 from ..curves.scalar_modes import SCALAR_MODE_TABLE
 from ..errors import ClipError
-from ..skeleton import Joint
+from ..skeleton import Joint, rotation_quats
 
 Array = NDArray[np.float64]
 BAKE_RATE = 240.0  # samples per second of a baked channel's fine grid (at least 16 per segment)
@@ -177,11 +177,7 @@ def _joint_tracks(clip: Clip, i: int, j: Joint, dim: int, node: dict[str, Any], 
 
 
 def _constant_rotation(j: Joint, scale: float) -> Array:
-    from ..skeleton import _rotation
-
-    m = _rotation(j.rotate, {}, 1, scale)
-    mat = np.array([[np.asarray(e, dtype=np.float64).reshape(-1)[0] for e in row] for row in m])
-    return rot.quat_from_matrix(mat[None])[0]
+    return rotation_quats(j.rotate, {}, 1, scale)[0]
 
 
 # --- exact tracks, or baked ones --------------------------------------------------------------
@@ -195,8 +191,7 @@ def _vector_track(clip: Clip, node: int, path: str, name: str, curve: ScalarChan
     if width not in (1, 3) and not pad:
         raise ClipError(f"channel {name!r} has {width} components; a node's {path} needs 3", file=clip.source)
     times, values = curve.times, _three(curve.values, path)
-    eased = bool(curve._ease_names) if hasattr(curve, "_ease_names") else False
-    exact = curve.extrapolate == "constant" and not eased and times[0] >= 0
+    exact = curve.extrapolate == "constant" and times[0] >= 0  # scalar easings are modes, baked below
     if exact and set(modes) == {"step"}:
         return Track(node, path, "STEP", times, values, None, f"{name}: exact, STEP, {len(times)} keys")
     if (exact and families == {"linear"}) or (exact and len(times) == 1):
@@ -251,15 +246,10 @@ def _rotation_track(clip: Clip, node: int, name: str, curve: RotationChannel, ma
 
 
 def _baked_joint_rotation(clip: Clip, node: int, j: Joint, max_angle: float, scale: float) -> Track:
-    from ..skeleton import _rotation
-
     def sample(t: Array) -> Array:
         samples = {n: ch.curve.sample(t).reshape(len(t), -1)[:, 0] if ch.kind == "scalar" else ch.curve.sample(t)
                    for n, ch in clip.channels.items()}  # fmt: skip
-        m = _rotation(j.rotate, samples, len(t), scale)
-        mat = np.stack([np.stack([np.broadcast_to(np.asarray(e, dtype=np.float64), (len(t),)) for e in row], axis=1)
-                        for row in m], axis=1)  # fmt: skip
-        return rot.quat_shortest_path(rot.quat_from_matrix(mat))
+        return rot.quat_shortest_path(rotation_quats(j.rotate, samples, len(t), scale))
 
     return _bake(clip, node, "rotation", f"rotation of joint {j.name}", sample, max_angle, True)
 

@@ -271,21 +271,14 @@ def substitute(text: str, compose_line: Any) -> tuple[str, dict[str, Block | Run
 # --- nodes that stand for what YAML would have built -----------------------------------------
 
 
-class NumbersNode(yaml.SequenceNode):  # type: ignore[misc]
-    """A list of numbers read as ``array``; ``value`` (its item nodes, each with its location) is
-    built by ``items()`` when first asked for."""
+class LazySequenceNode(yaml.SequenceNode):  # type: ignore[misc]
+    """A flow sequence whose ``value`` (its item nodes, each with its location) is built by
+    ``items()`` when first asked for; fast paths read what the subclass holds instead."""
 
-    def __init__(self, array: np.ndarray, start_mark: Any, end_mark: Any, items: Callable[[], list[yaml.Node]]):
-        self.array = array
+    def __init__(self, start_mark: Any, end_mark: Any, items: Callable[[], list[yaml.Node]]) -> None:
         self._build = items
         self._items: list[yaml.Node] | None = None
         super().__init__("tag:yaml.org,2002:seq", [], start_mark, end_mark, flow_style=True)
-
-    @classmethod
-    def of_block(cls, block: Block, start_mark: yaml.Mark, end_mark: yaml.Mark) -> NumbersNode:
-        """The node of a flow list found in the text (its ``[`` at ``start_mark``)."""
-        return cls(block.array, start_mark, end_mark, lambda: _list_nodes(block.text, block.start, block.end,
-                                                                          start_mark).value)  # fmt: skip
 
     @property  # type: ignore[override]
     def value(self) -> list[yaml.Node]:
@@ -296,6 +289,20 @@ class NumbersNode(yaml.SequenceNode):  # type: ignore[misc]
     @value.setter
     def value(self, items: list[yaml.Node]) -> None:
         pass  # the items are built from the source
+
+
+class NumbersNode(LazySequenceNode):
+    """A list of numbers read as ``array``."""
+
+    def __init__(self, array: np.ndarray, start_mark: Any, end_mark: Any, items: Callable[[], list[yaml.Node]]):
+        self.array = array
+        super().__init__(start_mark, end_mark, items)
+
+    @classmethod
+    def of_block(cls, block: Block, start_mark: yaml.Mark, end_mark: yaml.Mark) -> NumbersNode:
+        """The node of a flow list found in the text (its ``[`` at ``start_mark``)."""
+        return cls(block.array, start_mark, end_mark, lambda: _list_nodes(block.text, block.start, block.end,
+                                                                          start_mark).value)  # fmt: skip
 
 
 def _list_nodes(text: str, start: int, end: int, mark: yaml.Mark) -> yaml.SequenceNode:
@@ -397,7 +404,7 @@ class SplicedSequenceNode(yaml.SequenceNode):  # type: ignore[misc]
         self.__dict__.pop("_items", None)
 
 
-class RecordsNode(yaml.SequenceNode):  # type: ignore[misc]
+class RecordsNode(LazySequenceNode):
     """A list of keys that all have the same fields (JSON's ``[{"t": ..., "quat": [...]}, ...]``):
     ``numbers`` holds each numeric field as an array, ``words`` each text field that is the same
     on every key (its first node); ``value`` (the key nodes) is built when first asked for."""
@@ -405,19 +412,7 @@ class RecordsNode(yaml.SequenceNode):  # type: ignore[misc]
     def __init__(self, numbers: dict[str, np.ndarray], words: dict[str, yaml.Node], start_mark: Any,
                  items: Callable[[], list[yaml.Node]]) -> None:  # fmt: skip
         self.numbers, self.words = numbers, words
-        self._build = items
-        self._items: list[yaml.Node] | None = None
-        super().__init__("tag:yaml.org,2002:seq", [], start_mark, None, flow_style=True)
-
-    @property  # type: ignore[override]
-    def value(self) -> list[yaml.Node]:
-        if self._items is None:
-            self._items = self._build()
-        return self._items
-
-    @value.setter
-    def value(self, items: list[yaml.Node]) -> None:
-        pass  # the items are built from the source
+        super().__init__(start_mark, None, items)
 
 
 def splice(node: yaml.SequenceNode) -> None:
