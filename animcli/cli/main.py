@@ -12,6 +12,7 @@ from ..clip import Clip
 from ..curves.rotation_modes import ROTATION_MODE_TABLE
 from ..curves.scalar_modes import SCALAR_MODE_TABLE
 from ..formats import READERS, writers
+from ..reduction.clip_reducer import INTERPS
 from ..rotation_forms import FORM_NAMES, ROTATION_FORM_TABLE, Representation
 from .common import (
     animation_option,
@@ -253,6 +254,56 @@ def import_(source: str, output: str | None, animation: str | None, bvh_offsets:
         warn(w)
     with text_output(output) as fh:
         fh.write(dump(loaded))
+
+
+@cli.command()
+@click.argument("clip", metavar="CLIP")
+@click.option("-o", "--output", metavar="OUT.yaml", help="Write the clip here (atomically) instead of standard output.")
+@click.option("--max-error", type=click.FloatRange(min=0, min_open=True), default=1e-3, show_default=True,
+              help="Scalar and vector channels stay this close to the source (value units, each component).")  # fmt: skip
+@click.option("--max-angle", type=click.FloatRange(min=0, min_open=True), default=0.1, show_default=True,
+              help="Rotation channels stay this close to the source (degrees, geodesic angle).")  # fmt: skip
+@click.option("--interp", type=click.Choice(INTERPS), default="auto", show_default=True,
+              help="linear/slerp keys, cubic hermite keys, or per channel whichever needs fewer.")  # fmt: skip
+@click.option("--channels", metavar="A,B,...", help="Reduce only these channels (the rest are kept as they are).")
+@click.option("--fps", type=click.FloatRange(min=0, min_open=True),
+              help="The reference frame rate (default: the clip's fps).")  # fmt: skip
+@animation_option
+@handles_errors
+def reduce(clip: str, output: str | None, max_error: float, max_angle: float, interp: str, channels: str | None,
+           fps: float | None, animation: str | None) -> None:  # fmt: skip
+    """Turn dense motion (mocap, baked animation) into few editable keys, within a bound that holds.
+
+    \b
+    Examples:
+      animcli reduce take.bvh -o take.yaml
+      animcli import take.bvh | animcli reduce - -o take.yaml
+      animcli reduce walk.glb -o walk.yaml --max-angle 0.5 --interp hermite
+      animcli reduce arm.yaml --channels elbow,wrist --max-error 0.01 -o arm-keys.yaml
+
+    The source is sampled on its frame grid (its fps, or --fps) plus every key time; at
+    those times, and at 3 points between each pair, every reduced channel is within
+    --max-error (rotations: --max-angle) of it. One line per channel on standard error
+    says keys before -> after and the largest error reached, with its time. The defaults
+    (1e-3, 0.1 degrees) are for editing; export bakes near-losslessly (1e-4, 0.01).
+    linear picks the fewest keys on the frames (dynamic programming, not a greedy split);
+    hermite fits cubic keys with in/out slopes (glTF CUBICSPLINE exports them exactly).
+    """
+    from ..formats import read_clip as read_any
+    from ..formats.yaml_clip import dump
+    from ..reduction import reduce_clip
+
+    check_output_target(output, [clip])
+    loaded = read_any(clip, animation=animation)
+    names = pick_channels(list(loaded.channels), channels)
+    reduced, reports = reduce_clip(loaded, max_error, max_angle, interp, names, fps)
+    text = dump(reduced)
+    with text_output(output) as fh:
+        fh.write(text)
+    for r in reports:
+        click.echo(f"animcli: {r.line()}", err=True)
+    if output not in (None, "-"):
+        click.echo(f"animcli: wrote {output} ({len(reports)} channels reduced)", err=True)
 
 
 @cli.command(context_settings={"ignore_unknown_options": True}, epilog=f"\b\nForms:\n{FORMS}")

@@ -45,7 +45,22 @@ def dump(clip: Clip) -> str:
         out += _channel(name, ch)
     if clip.skeleton is not None:
         out += _skeleton(clip.skeleton)
+    if clip.render:
+        out += _render(clip.render)
     return "\n".join(out) + "\n"
+
+
+def _render(render: dict[str, Any]) -> list[str]:
+    """The ``render:`` section (its checked values: numbers, names, ``#rrggbb`` colours)."""
+    lines = ["render:"]
+    for key, value in render.items():
+        if isinstance(value, str):
+            lines.append(f'  {key}: "{value}"' if value.startswith("#") else f"  {key}: {_name(value)}")
+        elif isinstance(value, (list, tuple)):
+            lines.append(f"  {key}: [" + ", ".join(str(v) if isinstance(v, int) else _num(v) for v in value) + "]")
+        else:
+            lines.append(f"  {key}: {value if isinstance(value, int) else _num(value)}")
+    return lines
 
 
 def _mode(modes: list[str]) -> tuple[str | None, list[str] | None]:

@@ -141,28 +141,49 @@ def _farthest(limit: Index, holds: Holds, probe: Holds | None = None) -> Index:
 def lines_hold(t: Array, v: Array, a: Index, b: Index, eps: float) -> NDArray[np.bool_]:
     """For each pair of samples ``a[i] < b[i]``: whether the line between them passes within
     ``eps`` (each component) of every sample between them; ``v (N, D)``."""
+    return worst_between(t, v, a, b, rotation=False)[0] <= eps  # type: ignore[no-any-return]
+
+
+def worst_between(t: Array, v: Array, a: Index, b: Index, rotation: bool) -> tuple[Array, Index]:
+    """For each pair of samples ``a[i] < b[i]``: the largest error of the line (rotations: the
+    slerp, radians) between them at the samples strictly between, and where it is (``a[i] + 1``
+    when nothing is between)."""
     pair, inner = _inside(a, b)
-    u = ((t[inner] - t[a][pair]) / (t[b] - t[a])[pair])[:, None]
-    va = v[a][pair]
-    off = np.max(np.abs(va + (v[b][pair] - va) * u - v[inner]), axis=1)
+    u = (t[inner] - t[a][pair]) / (t[b] - t[a])[pair]
+    if rotation:
+        off = 2 * np.arccos(np.minimum(_arc_closeness(t, v, a, b, pair, inner, u), 1.0))
+    else:
+        va = v[a][pair]
+        off = np.max(np.abs(va + (v[b][pair] - va) * u[:, None] - v[inner]), axis=1)
     worst = np.zeros(len(a))
     np.maximum.at(worst, pair, off)
-    return worst <= eps  # type: ignore[no-any-return]
+    where = a + 1
+    hits = np.flatnonzero(off >= worst[pair])[::-1]
+    where[pair[hits]] = inner[hits]  # the earliest worst sample wins
+    return worst, where
 
 
 def arcs_hold(t: Array, q: Array, a: Index, b: Index, near: float, at: Array | None = None) -> NDArray[np.bool_]:
     """For each pair of samples ``a[i] < b[i]``: whether the slerp between them passes within the
     bound of every sample between them (``near`` = cos of half the bound; ``q (N, 4)``), or only
     of those nearest the fractions ``at`` of the way."""
-    qa, qb = q[a], q[b]
-    qb = qb * np.copysign(1.0, np.einsum("ij,ij->i", qa, qb))[:, None]
-    omega = np.arccos(np.clip(np.einsum("ij,ij->i", qa, qb), -1.0, 1.0))
     if at is None:
         pair, inner = _inside(a, b)
     else:
         pair = np.repeat(np.arange(len(a)), len(at))
         inner = np.clip(a[pair] + np.rint((b - a)[pair] * np.tile(at, len(a))).astype(np.intp), a[pair] + 1, b[pair] - 1)
     u = (t[inner] - t[a][pair]) / (t[b] - t[a])[pair]
+    worst = np.ones(len(a))
+    np.minimum.at(worst, pair, _arc_closeness(t, q, a, b, pair, inner, u))
+    return worst >= near  # type: ignore[no-any-return]
+
+
+def _arc_closeness(t: Array, q: Array, a: Index, b: Index, pair: Index, inner: Index, u: Array) -> Array:
+    """``|<slerp(q[a], q[b], u), q[inner]>|`` (the cosine of half the angle between them) for the
+    samples ``inner`` of the pairs ``pair`` at fractions ``u`` of the way (the shorter arc)."""
+    qa, qb = q[a], q[b]
+    qb = qb * np.copysign(1.0, np.einsum("ij,ij->i", qa, qb))[:, None]
+    omega = np.arccos(np.clip(np.einsum("ij,ij->i", qa, qb), -1.0, 1.0))
     w = omega[pair]
     sin_w = np.sin(w)
     small = sin_w < 1e-9
@@ -170,10 +191,7 @@ def arcs_hold(t: Array, q: Array, a: Index, b: Index, near: float, at: Array | N
     wa = np.where(small, 1.0 - u, np.sin((1.0 - u) * w) / safe)
     wb = np.where(small, u, np.sin(u * w) / safe)
     qi = q[inner]
-    close = np.abs(wa * np.einsum("ij,ij->i", qa[pair], qi) + wb * np.einsum("ij,ij->i", qb[pair], qi))
-    worst = np.ones(len(a))
-    np.minimum.at(worst, pair, close)
-    return worst >= near  # type: ignore[no-any-return]
+    return np.abs(wa * np.einsum("ij,ij->i", qa[pair], qi) + wb * np.einsum("ij,ij->i", qb[pair], qi))  # type: ignore[no-any-return]
 
 
 def _inside(a: Index, b: Index) -> tuple[Index, Index]:

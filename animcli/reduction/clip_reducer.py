@@ -1,0 +1,311 @@
+"""``animcli reduce``: a clip's channels as few editable keys, within a bound that is measured.
+
+The reference of each channel is the source sampled on the clip's frame grid (its fps, or the
+one asked for) from ``start`` to ``end`` plus every key time; the bound is checked there and at
+three points between each pair of reference times (the *check grid*). Keys are placed on
+reference times (on a check time only where a span of one frame needs a key inside it):
+
+- ``linear``: the fewest linear (rotations: slerp) keys at the reference samples
+  (:mod:`.fewest_keys`), then keys added where the check grid shows an excess;
+- ``hermite``: cubic Hermite keys with fitted in/out slopes (:mod:`.cubic_fit`), fitted to the
+  reference samples, then refined on the check grid;
+- ``auto``: per channel, whichever needs fewer keys (linear on a tie).
+
+A run of ``step`` segments in the source is kept as its own step keys; a channel that stays
+within the bound of one value becomes one key. Cyclic extrapolation (``cycle``,
+``cycle-offset``, ``pingpong``) is kept, so the key span is too, and the check grid is folded
+into it; with ``extrapolate: linear`` the whole frame range is the reduced span.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .. import rotations as rot
+from ..clip import Channel, Clip
+from ..curves.rotation import RotationChannel
+from ..curves.scalar import ScalarChannel
+from ..curves.timeline import fold
+from .cubic_fit import fit_cubic_keys, split_points
+from .fewest_keys import SAFETY, fewest_linear_keys, fewest_slerp_keys, worst_between
+
+Array = NDArray[np.float64]
+Index = NDArray[np.intp]
+INTERPS = ("auto", "linear", "hermite")
+CHECKS_BETWEEN = 3  # check-grid points between neighbouring reference times
+SPARSE = 4  # a source with at most one key per this many frames: cubic fits start from its keys
+
+
+@dataclass
+class ChannelReport:
+    """What ``reduce`` did to one channel: keys before and after, the mode of the new keys, and
+    the largest error on the check grid (value units; rotations: degrees) and its time."""
+
+    name: str
+    before: int
+    after: int
+    interp: str
+    error: float
+    at: float
+    rotation: bool
+
+    def line(self) -> str:
+        """``name: keys 1200 → 37 (hermite), max error 0.00098 at t=3.25`` (rotations: degrees)."""
+        err = f"{self.error:.3g}" + (" degrees" if self.rotation else "")
+        return f"{self.name}: keys {self.before} → {self.after} ({self.interp}), max error {err} at t={self.at:.6g}"
+
+
+def reduce_clip(clip: Clip, max_error: float = 1e-3, max_angle: float = 0.1, interp: str = "auto",
+                channels: Sequence[str] | None = None, fps: float | None = None) -> tuple[Clip, list[ChannelReport]]:  # fmt: skip
+    """The clip with the channels ``channels`` (all by default) reduced, and one report per
+    reduced channel. ``max_error`` is in each channel's value units (every component),
+    ``max_angle`` in degrees (the geodesic angle), ``fps`` the reference grid's rate (default
+    the clip's). ``ValueError`` for an unknown ``interp`` or channel, or a bound that is not positive."""
+    if interp not in INTERPS:
+        raise ValueError(f"interp must be one of {', '.join(INTERPS)}, not {interp!r}")
+    if not (max_error > 0 and max_angle > 0):
+        raise ValueError("max_error and max_angle must be positive")
+    rate = clip.fps if fps is None else float(fps)
+    if not rate > 0:
+        raise ValueError("fps must be positive")
+    names = list(clip.channels) if channels is None else list(channels)
+    for name in names:
+        if name not in clip.channels:
+            raise ValueError(f"no channel {name!r}")
+    frames = frame_times(clip.start, clip.end, rate)
+    out: dict[str, Channel] = {}
+    reports = []
+    for name, ch in clip.channels.items():
+        if name not in names:
+            out[name] = ch
+            continue
+        rotation = ch.kind == "rotation"
+        bound = np.deg2rad(max_angle) if rotation else max_error
+        curve = _reduced(ch.curve, frames, bound, interp)
+        error, at = _achieved(ch.curve, curve, frames, rotation)
+        if error > bound:  # pragma: no cover - the fitters hold the bound on this grid by construction
+            raise AssertionError(f"{name}: error {error} above the bound {bound}")
+        out[name] = Channel(name, ch.kind, curve, ch.dim, curve.times, list(curve.modes))
+        used = _mode_name(curve.modes)
+        reports.append(ChannelReport(name, len(ch.curve.times), len(curve.times), used,
+                                     float(np.rad2deg(error)) if rotation else error, at, rotation))  # fmt: skip
+    reduced = Clip(out, name=clip.name, fps=clip.fps, units=clip.units, start=clip.start, end=clip.end,
+                   source=clip.source, skeleton=clip.skeleton, render=dict(clip.render))  # fmt: skip
+    return reduced, reports
+
+
+def frame_times(start: float, end: float, rate: float) -> Array:
+    """``start, start + 1/rate, ...`` up to ``end``, and ``end`` itself."""
+    count = int(np.floor((end - start) * rate + 1e-9))
+    t = start + np.arange(count + 1) / rate
+    return np.unique(np.append(t[t < end], end))
+
+
+def check_grid(reference: Array) -> tuple[Array, NDArray[np.bool_]]:
+    """The reference times with ``CHECKS_BETWEEN`` evenly spaced times between each neighbouring
+    pair, and which of them are reference times."""
+    if len(reference) < 2:
+        return reference.copy(), np.ones(len(reference), dtype=bool)
+    steps = np.arange(CHECKS_BETWEEN + 1) / (CHECKS_BETWEEN + 1)
+    grid = (reference[:-1, None] + np.diff(reference)[:, None] * steps).ravel()
+    grid = np.append(grid, reference[-1])
+    keyable = np.zeros(len(grid), dtype=bool)
+    keyable[:: CHECKS_BETWEEN + 1] = True
+    return grid, keyable
+
+
+def _mode_name(modes: Sequence[str]) -> str:
+    used = list(dict.fromkeys(modes[:-1] or modes))
+    return "+".join(used)
+
+
+def _span(curve: ScalarChannel | RotationChannel, frames: Array) -> tuple[Array, NDArray[np.bool_]]:
+    """The check grid of a channel inside its reduced span, and which of its times are keyable."""
+    keys = curve.times
+    reference = np.unique(np.concatenate([frames, keys]))
+    grid, keyable = check_grid(reference)
+    if curve.extrapolate == "linear":
+        return grid, keyable
+    t0, t1 = float(keys[0]), float(keys[-1])
+    folded = fold(grid, t0, t1, curve.extrapolate)[0]
+    ref_folded = fold(reference, t0, t1, curve.extrapolate)[0]
+    times, inverse = np.unique(np.concatenate([folded, ref_folded, keys]), return_inverse=True)
+    mark = np.zeros(len(times), dtype=bool)
+    mark[inverse[len(folded):]] = True
+    return times, mark
+
+
+def _sampled(curve: ScalarChannel | RotationChannel, t: Array) -> Array:
+    v = curve.sample(t)
+    if isinstance(curve, RotationChannel):
+        return rot.quat_shortest_path(v)
+    return v.reshape(len(t), -1)  # type: ignore[no-any-return]
+
+
+@dataclass
+class _Keys:
+    """Keys of one run: times, values ``(K, D)``, a mode per key and per-key options."""
+
+    times: Array
+    values: Array
+    modes: list[str]
+    options: list[Mapping[str, Any]]
+
+
+def _reduced(curve: ScalarChannel | RotationChannel, frames: Array, bound: float,
+             interp: str) -> ScalarChannel | RotationChannel:  # fmt: skip
+    rotation = isinstance(curve, RotationChannel)
+    t, keyable = _span(curve, frames)
+    v = _sampled(curve, t)
+    one = _one_key(t, v, bound, rotation)
+    if one is not None:
+        return _build(curve, one)
+    runs = _runs(curve, t)
+    choices = ("linear", "hermite") if interp == "auto" else (interp,)
+    best: _Keys | None = None
+    for method in choices:
+        parts = []
+        for lo, hi, step in runs:
+            if step:
+                parts.append(_step_keys(curve, t[lo], t[hi], v))
+            else:
+                sl = slice(lo, hi + 1)
+                if method == "linear":
+                    parts.append(_linear_keys(t[sl], v[sl], keyable[sl], bound, rotation))
+                else:
+                    sparse = len(curve.times) * SPARSE <= len(frames)
+                    parts.append(_cubic_keys(t[sl], v[sl], keyable[sl], bound, rotation, curve.times if sparse else None))
+        keys = _joined(parts)
+        if best is None or len(keys.times) < len(best.times):
+            best = keys
+    assert best is not None
+    return _build(curve, best)
+
+
+def _one_key(t: Array, v: Array, bound: float, rotation: bool) -> _Keys | None:
+    """One key for a channel that stays within the bound of one value, else ``None``."""
+    if rotation:
+        off = 2 * np.arccos(np.minimum(np.abs(v @ v[0]), 1.0))
+        value = v[:1] if np.max(off) <= bound * SAFETY else None
+    else:
+        lo, hi = v.min(axis=0), v.max(axis=0)
+        value = ((lo + hi) / 2)[None] if np.all((hi - lo) / 2 <= bound * SAFETY) else None
+    if value is None:
+        return None
+    return _Keys(t[:1], value, ["slerp" if rotation else "linear"], [{}])
+
+
+def _runs(curve: ScalarChannel | RotationChannel, t: Array) -> list[tuple[int, int, bool]]:
+    """The span ``t`` cut at the ends of runs of ``step`` segments: ``(first, last, is_step)``
+    index ranges into ``t`` (neighbouring runs share their end sample)."""
+    modes = np.array(curve.modes[:-1]) if len(curve.times) > 1 else np.array([], dtype=str)
+    step = modes == "step"
+    edges = np.flatnonzero(np.diff(np.concatenate([[False], step, [False]]).astype(np.int8)))
+    cuts = curve.times[edges]  # starts and ends of step runs, alternating
+    at = np.searchsorted(t, cuts)
+    bounds = sorted({0, len(t) - 1, *at.tolist()})
+    runs = []
+    for lo, hi in zip(bounds[:-1], bounds[1:], strict=False):
+        mid = (t[lo] + t[hi]) / 2
+        seg = int(np.clip(np.searchsorted(curve.times, mid, side="right") - 1, 0, max(len(step) - 1, 0)))
+        inside = curve.times[0] <= mid <= curve.times[-1]
+        runs.append((lo, hi, bool(len(step) and inside and step[seg])))
+    return runs
+
+
+def _step_keys(curve: ScalarChannel | RotationChannel, t0: float, t1: float, v: Array) -> _Keys:
+    """The source's own step keys from ``t0`` up to ``t1``."""
+    times = curve.times
+    pick = np.flatnonzero((times >= t0) & (times <= t1))
+    vals = _sampled(curve, times[pick])
+    return _Keys(times[pick], vals, ["step"] * len(pick), [{} for _ in pick])
+
+
+def _linear_keys(t: Array, v: Array, keyable: NDArray[np.bool_], bound: float, rotation: bool) -> _Keys:
+    at = np.flatnonzero(keyable)
+    pick = (fewest_slerp_keys if rotation else fewest_linear_keys)(t[at], v[at], bound)
+    keys = at[pick]
+    while True:  # the check grid between reference times: add keys where it shows an excess
+        worst, where = worst_between(t, v, keys[:-1], keys[1:], rotation)
+        bad = worst > bound * SAFETY
+        if not bad.any():
+            break
+        a, b, w = keys[:-1][bad], keys[1:][bad], where[bad]
+        keys = np.union1d(keys, split_points(a, b, w, keyable))
+    mode = "slerp" if rotation else "linear"
+    return _Keys(t[keys], v[keys], [mode] * len(keys), [{} for _ in keys])
+
+
+def _cubic_keys(t: Array, v: Array, keyable: NDArray[np.bool_], bound: float, rotation: bool,
+                seeds: Array | None) -> _Keys:  # fmt: skip
+    """Cubic keys for one run; ``seeds``: the source's key times, to start from when it has few
+    (a sparse spline then keeps its keys, or fewer)."""
+    at = np.flatnonzero(keyable)
+    start = None
+    if seeds is not None:
+        start = np.unique(np.concatenate([[0, len(at) - 1], np.searchsorted(t[at], seeds)]))
+        start = start[(start >= 0) & (start < len(at))]
+    coarse = fit_cubic_keys(t[at], v[at], bound * SAFETY, np.ones(len(at), dtype=bool), rotation, start,
+                            merge=True)  # fmt: skip
+    fine = fit_cubic_keys(t, v, bound * SAFETY, keyable, rotation, start=at[coarse.keys])
+    k = fine.keys
+    options: list[Mapping[str, Any]] = []
+    for i in range(len(k)):
+        o: dict[str, Any] = {}
+        if i > 0:
+            o["in"] = _slope(fine.slope_in[i], v.shape[1], rotation)
+        if i < len(k) - 1:
+            o["out"] = _slope(fine.slope_out[i], v.shape[1], rotation)
+        options.append(o)
+    return _Keys(t[k], v[k], ["hermite"] * len(k), options)
+
+
+def _slope(s: Array, width: int, rotation: bool) -> Any:
+    return float(s[0]) if width == 1 and not rotation else s.copy()
+
+
+def _joined(parts: list[_Keys]) -> _Keys:
+    """Runs joined at their shared end keys: the later run's key (its mode and ``out``) with the
+    earlier run's ``in``."""
+    times, values, modes, options = [], [], [], []
+    for i, p in enumerate(parts):
+        first = 0 if i == 0 else 1
+        if i > 0:
+            merged = dict(p.options[0])
+            if "in" in options[-1]:
+                merged["in"] = options[-1]["in"]
+            else:
+                merged.pop("in", None)
+            options[-1] = merged
+            modes[-1] = p.modes[0]
+        times.append(p.times[first:])
+        values.append(p.values[first:])
+        modes += p.modes[first:]
+        options += [dict(o) for o in p.options[first:]]
+    return _Keys(np.concatenate(times), np.concatenate(values), modes, options)
+
+
+def _build(curve: ScalarChannel | RotationChannel, keys: _Keys) -> ScalarChannel | RotationChannel:
+    if isinstance(curve, RotationChannel):
+        return RotationChannel(keys.times, keys.values, keys.modes, curve.extrapolate, order=curve.order,
+                               options=keys.options)  # fmt: skip
+    values = keys.values if curve.vector else keys.values[:, 0]
+    return ScalarChannel(keys.times, values, keys.modes, curve.extrapolate, keys.options)
+
+
+def _achieved(old: Any, new: Any, frames: Array, rotation: bool) -> tuple[float, float]:
+    """The largest error of ``new`` against ``old`` on the check grid over the frames and the
+    keys (radians for rotations) and its time."""
+    grid, _ = check_grid(np.unique(np.concatenate([frames, old.times])))
+    a, b = old.sample(grid), new.sample(grid)
+    if rotation:
+        off = 2 * np.arccos(np.minimum(np.abs(np.einsum("ij,ij->i", a, b)), 1.0))
+    else:
+        off = np.max(np.abs(a - b).reshape(len(grid), -1), axis=1)
+    i = int(np.argmax(off))
+    return float(off[i]), float(grid[i])
