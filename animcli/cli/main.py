@@ -260,7 +260,7 @@ def import_(source: str, output: str | None, animation: str | None, bvh_offsets:
 @click.argument("clip", metavar="CLIP")
 @click.option("-o", "--output", metavar="OUT.yaml", help="Write the clip here (atomically) instead of standard output.")
 @click.option("--max-error", type=click.FloatRange(min=0, min_open=True), default=1e-3, show_default=True,
-              help="Scalar and vector channels stay this close to the source (value units, each component).")  # fmt: skip
+              help="Scalars and vectors stay this close to the source (value units, per component).")  # fmt: skip
 @click.option("--max-angle", type=click.FloatRange(min=0, min_open=True), default=0.1, show_default=True,
               help="Rotation channels stay this close to the source (degrees, geodesic angle).")  # fmt: skip
 @click.option("--interp", type=click.Choice(INTERPS), default="auto", show_default=True,

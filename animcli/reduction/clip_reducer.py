@@ -19,6 +19,7 @@ into it; with ``extrapolate: linear`` the whole frame range is the reduced span.
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -60,8 +61,14 @@ class ChannelReport:
         return f"{self.name}: keys {self.before} → {self.after} ({self.interp}), max error {err} at t={self.at:.6g}"
 
 
-def reduce_clip(clip: Clip, max_error: float = 1e-3, max_angle: float = 0.1, interp: str = "auto",
-                channels: Sequence[str] | None = None, fps: float | None = None) -> tuple[Clip, list[ChannelReport]]:  # fmt: skip
+def reduce_clip(
+    clip: Clip,
+    max_error: float = 1e-3,
+    max_angle: float = 0.1,
+    interp: str = "auto",
+    channels: Sequence[str] | None = None,
+    fps: float | None = None,
+) -> tuple[Clip, list[ChannelReport]]:
     """The clip with the channels ``channels`` (all by default) reduced, and one report per
     reduced channel. ``max_error`` is in each channel's value units (every component),
     ``max_angle`` in degrees (the geodesic angle), ``fps`` the reference grid's rate (default
@@ -136,7 +143,7 @@ def _span(curve: ScalarChannel | RotationChannel, frames: Array) -> tuple[Array,
     ref_folded = fold(reference, t0, t1, curve.extrapolate)[0]
     times, inverse = np.unique(np.concatenate([folded, ref_folded, keys]), return_inverse=True)
     mark = np.zeros(len(times), dtype=bool)
-    mark[inverse[len(folded):]] = True
+    mark[inverse[len(folded) :]] = True
     return times, mark
 
 
@@ -179,7 +186,9 @@ def _reduced(curve: ScalarChannel | RotationChannel, frames: Array, bound: float
                     parts.append(_linear_keys(t[sl], v[sl], keyable[sl], bound, rotation))
                 else:
                     sparse = len(curve.times) * SPARSE <= len(frames)
-                    parts.append(_cubic_keys(t[sl], v[sl], keyable[sl], bound, rotation, curve.times if sparse else None))
+                    parts.append(
+                        _cubic_keys(t[sl], v[sl], keyable[sl], bound, rotation, curve.times if sparse else None)
+                    )
         keys = _joined(parts)
         if best is None or len(keys.times) < len(best.times):
             best = keys
@@ -210,7 +219,7 @@ def _runs(curve: ScalarChannel | RotationChannel, t: Array) -> list[tuple[int, i
     at = np.searchsorted(t, cuts)
     bounds = sorted({0, len(t) - 1, *at.tolist()})
     runs = []
-    for lo, hi in zip(bounds[:-1], bounds[1:], strict=False):
+    for lo, hi in itertools.pairwise(bounds):
         mid = (t[lo] + t[hi]) / 2
         seg = int(np.clip(np.searchsorted(curve.times, mid, side="right") - 1, 0, max(len(step) - 1, 0)))
         inside = curve.times[0] <= mid <= curve.times[-1]
@@ -272,7 +281,10 @@ def _slope(s: Array, width: int, rotation: bool) -> Any:
 def _joined(parts: list[_Keys]) -> _Keys:
     """Runs joined at their shared end keys: the later run's key (its mode and ``out``) with the
     earlier run's ``in``."""
-    times, values, modes, options = [], [], [], []
+    times: list[Array] = []
+    values: list[Array] = []
+    modes: list[str] = []
+    options: list[Mapping[str, Any]] = []
     for i, p in enumerate(parts):
         first = 0 if i == 0 else 1
         if i > 0:

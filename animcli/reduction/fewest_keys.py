@@ -171,7 +171,9 @@ def arcs_hold(t: Array, q: Array, a: Index, b: Index, near: float, at: Array | N
         pair, inner = _inside(a, b)
     else:
         pair = np.repeat(np.arange(len(a)), len(at))
-        inner = np.clip(a[pair] + np.rint((b - a)[pair] * np.tile(at, len(a))).astype(np.intp), a[pair] + 1, b[pair] - 1)
+        inner = np.clip(
+            a[pair] + np.rint((b - a)[pair] * np.tile(at, len(a))).astype(np.intp), a[pair] + 1, b[pair] - 1
+        )
     u = (t[inner] - t[a][pair]) / (t[b] - t[a])[pair]
     worst = np.ones(len(a))
     np.minimum.at(worst, pair, _arc_closeness(t, q, a, b, pair, inner, u))
