@@ -3,7 +3,8 @@
 Ratios are the peer's time over ours (higher is better); each time is the median of 5 runs
 after a warm-up. Peers are test-only dependencies. Also reports the checks of the
 performance issue that are not ratios (streaming memory), and the large-clips issue's limits
-(``python -m benchmarks large`` runs only those).
+(``python -m benchmarks large`` runs only those), and ``reduce`` against Douglas–Peucker and
+gltf-transform (``python -m benchmarks reduce``).
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ import time
 
 import numpy as np
 
-from . import bvh_cases, curves_cases, gltf_cases, kinematics_cases, large_clip_checks, output_cases
+from . import bvh_cases, curves_cases, gltf_cases, kinematics_cases, large_clip_checks, output_cases, reduce_cases
 from .checks import checks
 from .harness import header, row
 
@@ -56,6 +57,9 @@ def main() -> int:
         if not only or "large" in only:
             print()
             for line in large_clip_checks.checks(folder):
+                print(line, flush=True)
+        if not only or "reduce" in only:
+            for line in reduce_cases.report(folder):
                 print(line, flush=True)
     return 0
 

@@ -20,7 +20,10 @@ into it; with ``extrapolate: linear`` the whole frame range is the reduced span.
 from __future__ import annotations
 
 import itertools
+import multiprocessing
+import os
 from collections.abc import Mapping, Sequence
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from typing import Any
 
@@ -39,6 +42,8 @@ Array = NDArray[np.float64]
 Index = NDArray[np.intp]
 INTERPS = ("auto", "linear", "hermite")
 CHECKS_BETWEEN = 3  # check-grid points between neighbouring reference times
+PARALLEL_WORK = 200_000  # reference samples over all channels above which two processes share them
+PARALLEL_WORKERS = 2
 SPARSE = 4  # a source with at most one key per this many frames: cubic fits start from its keys
 
 
@@ -85,25 +90,55 @@ def reduce_clip(
         if name not in clip.channels:
             raise ValueError(f"no channel {name!r}")
     frames = frame_times(clip.start, clip.end, rate)
-    out: dict[str, Channel] = {}
+    jobs = [(name, clip.channels[name], np.deg2rad(max_angle) if clip.channels[name].kind == "rotation" else max_error)
+            for name in clip.channels if name in names]  # fmt: skip
+    results = _run(jobs, frames, interp)
+    out: dict[str, Channel] = dict(clip.channels)
     reports = []
-    for name, ch in clip.channels.items():
-        if name not in names:
-            out[name] = ch
-            continue
-        rotation = ch.kind == "rotation"
-        bound = np.deg2rad(max_angle) if rotation else max_error
-        curve = _reduced(ch.curve, frames, bound, interp)
-        error, at = _achieved(ch.curve, curve, frames, rotation)
+    for (name, ch, bound), (keys, error, at) in zip(jobs, results, strict=True):
         if error > bound:  # pragma: no cover - the fitters hold the bound on this grid by construction
             raise AssertionError(f"{name}: error {error} above the bound {bound}")
+        curve = _build(ch.curve, keys)
         out[name] = Channel(name, ch.kind, curve, ch.dim, curve.times, list(curve.modes))
-        used = _mode_name(curve.modes)
-        reports.append(ChannelReport(name, len(ch.curve.times), len(curve.times), used,
+        rotation = ch.kind == "rotation"
+        reports.append(ChannelReport(name, len(ch.curve.times), len(curve.times), _mode_name(curve.modes),
                                      float(np.rad2deg(error)) if rotation else error, at, rotation))  # fmt: skip
     reduced = Clip(out, name=clip.name, fps=clip.fps, units=clip.units, start=clip.start, end=clip.end,
                    source=clip.source, skeleton=clip.skeleton, render=dict(clip.render))  # fmt: skip
     return reduced, reports
+
+
+_JOBS: list[tuple[str, Channel, float]] = []  # what the worker processes read (they are forked)
+_FRAMES: list[Array] = []
+
+
+def _run(jobs: list[tuple[str, Channel, float]], frames: Array, interp: str) -> list[tuple[_Keys, float, float]]:
+    """Each job's new keys, error and its time; on two worker processes when the work is large
+    and the platform forks (the channels are independent)."""
+    work = sum(min(len(frames), 10**7) + len(ch.key_times) for _, ch, _ in jobs)
+    workers = min(os.cpu_count() or 1, PARALLEL_WORKERS, len(jobs))
+    if work < PARALLEL_WORK or workers < 2 or "fork" not in multiprocessing.get_all_start_methods():
+        return [_one_channel(ch.curve, frames, bound, interp) for _, ch, bound in jobs]
+    _JOBS[:], _FRAMES[:] = jobs, [frames]
+    try:
+        context = multiprocessing.get_context("fork")
+        with ProcessPoolExecutor(workers, mp_context=context) as pool:
+            return list(pool.map(_job, range(len(jobs)), [interp] * len(jobs)))
+    finally:
+        _JOBS.clear()
+        _FRAMES.clear()
+
+
+def _job(index: int, interp: str) -> tuple[_Keys, float, float]:
+    _, ch, bound = _JOBS[index]
+    return _one_channel(ch.curve, _FRAMES[0], bound, interp)
+
+
+def _one_channel(curve: ScalarChannel | RotationChannel, frames: Array, bound: float,
+                 interp: str) -> tuple[_Keys, float, float]:  # fmt: skip
+    keys, grid, samples = _reduced(curve, frames, bound, interp)
+    error, at = _achieved(curve, _build(curve, keys), frames, isinstance(curve, RotationChannel), grid, samples)
+    return keys, error, at
 
 
 def frame_times(start: float, end: float, rate: float) -> Array:
@@ -165,35 +200,38 @@ class _Keys:
 
 
 def _reduced(curve: ScalarChannel | RotationChannel, frames: Array, bound: float,
-             interp: str) -> ScalarChannel | RotationChannel:  # fmt: skip
+             interp: str) -> tuple[_Keys, Array, Array]:  # fmt: skip
+    """The reduced keys, and the times and source samples they were fitted to."""
     rotation = isinstance(curve, RotationChannel)
     t, keyable = _span(curve, frames)
     v = _sampled(curve, t)
     one = _one_key(t, v, bound, rotation)
     if one is not None:
-        return _build(curve, one)
+        return one, t, v
     runs = _runs(curve, t)
-    choices = ("linear", "hermite") if interp == "auto" else (interp,)
+    choices = ("hermite", "linear") if interp == "auto" else (interp,)
     best: _Keys | None = None
-    for method in choices:
+    for method in choices:  # auto: linear is searched only while it can still need no more keys
         parts = []
         for lo, hi, step in runs:
+            sl = slice(lo, hi + 1)
             if step:
                 parts.append(_step_keys(curve, t[lo], t[hi], v))
+            elif method == "linear":
+                beat = None if best is None else len(best.times) - sum(len(p.times) - 1 for p in parts)
+                got = _linear_keys(t[sl], v[sl], keyable[sl], bound, rotation, beat)
+                if got is None:
+                    break
+                parts.append(got)
             else:
-                sl = slice(lo, hi + 1)
-                if method == "linear":
-                    parts.append(_linear_keys(t[sl], v[sl], keyable[sl], bound, rotation))
-                else:
-                    sparse = len(curve.times) * SPARSE <= len(frames)
-                    parts.append(
-                        _cubic_keys(t[sl], v[sl], keyable[sl], bound, rotation, curve.times if sparse else None)
-                    )
-        keys = _joined(parts)
-        if best is None or len(keys.times) < len(best.times):
-            best = keys
+                sparse = len(curve.times) * SPARSE <= len(frames)
+                parts.append(_cubic_keys(t[sl], v[sl], keyable[sl], bound, rotation, curve.times if sparse else None))
+        else:
+            keys = _joined(parts)
+            if best is None or len(keys.times) <= len(best.times):  # linear on a tie
+                best = keys
     assert best is not None
-    return _build(curve, best)
+    return best, t, v
 
 
 def _one_key(t: Array, v: Array, bound: float, rotation: bool) -> _Keys | None:
@@ -235,9 +273,13 @@ def _step_keys(curve: ScalarChannel | RotationChannel, t0: float, t1: float, v: 
     return _Keys(times[pick], vals, ["step"] * len(pick), [{} for _ in pick])
 
 
-def _linear_keys(t: Array, v: Array, keyable: NDArray[np.bool_], bound: float, rotation: bool) -> _Keys:
+def _linear_keys(t: Array, v: Array, keyable: NDArray[np.bool_], bound: float, rotation: bool,
+                 beat: int | None = None) -> _Keys | None:  # fmt: skip
+    """The fewest linear keys of one run (``None`` when they would be more than ``beat``)."""
     at = np.flatnonzero(keyable)
-    pick = (fewest_slerp_keys if rotation else fewest_linear_keys)(t[at], v[at], bound)
+    pick = (fewest_slerp_keys if rotation else fewest_linear_keys)(t[at], v[at], bound, beat)
+    if pick is None:
+        return None
     keys = at[pick]
     while True:  # the check grid between reference times: add keys where it shows an excess
         worst, where = worst_between(t, v, keys[:-1], keys[1:], rotation)
@@ -310,11 +352,14 @@ def _build(curve: ScalarChannel | RotationChannel, keys: _Keys) -> ScalarChannel
     return ScalarChannel(keys.times, values, keys.modes, curve.extrapolate, keys.options)
 
 
-def _achieved(old: Any, new: Any, frames: Array, rotation: bool) -> tuple[float, float]:
+def _achieved(old: Any, new: Any, frames: Array, rotation: bool, fitted: Array, samples: Array) -> tuple[float, float]:
     """The largest error of ``new`` against ``old`` on the check grid over the frames and the
-    keys (radians for rotations) and its time."""
+    keys (radians for rotations) and its time; ``samples`` of ``old`` at ``fitted`` are reused
+    when that is the same grid."""
     grid, _ = check_grid(np.unique(np.concatenate([frames, old.times])))
-    a, b = old.sample(grid), new.sample(grid)
+    same = len(grid) == len(fitted) and np.array_equal(grid, fitted)
+    a = samples if same else old.sample(grid).reshape(len(grid), -1)
+    b = new.sample(grid).reshape(len(grid), -1)
     if rotation:
         off = 2 * np.arccos(np.minimum(np.abs(np.einsum("ij,ij->i", a, b)), 1.0))
     else:

@@ -41,7 +41,8 @@ def fit_cubic_keys(t: Array, v: Array, bound: float, keyable: NDArray[np.bool_],
 
     Keys fall on samples where ``keyable`` is true, except where a span between two neighbouring
     keyable samples needs one more key inside it. ``start``: keys to begin from (increasing,
-    first and last sample included), e.g. a fit to fewer samples; by default the two ends."""
+    first and last sample included), e.g. a fit to fewer samples; by default the two ends.
+    ``merge``: whether to merge spans at the end (default: only when starting from the ends)."""
     v = v.reshape(len(t), -1)
     n = len(t)
     if n < 2:
@@ -51,26 +52,24 @@ def fit_cubic_keys(t: Array, v: Array, bound: float, keyable: NDArray[np.bool_],
     keyable[[0, -1]] = True
     begin = np.array([0, n - 1], dtype=np.intp) if start is None else np.asarray(start, dtype=np.intp)
     spans_a, spans_b = begin[:-1], begin[1:]
-    done_a: list[Index] = []
-    done_b: list[Index] = []
+    held: list[tuple[Index, Array, Array]] = []  # spans that hold: their starts and slopes
     while len(spans_a):
         m0, m1, worst, where = _fit(t, v, spans_a, spans_b, rotation)
         ok = worst <= bound
-        done_a.append(spans_a[ok])
-        done_b.append(spans_b[ok])
+        held.append((spans_a[ok], m0[ok], m1[ok]))
         a, b, w = spans_a[~ok], spans_b[~ok], where[~ok]
         quarter = (b - a) // 4  # kept off the ends, so every round shortens spans by a quarter at least
         w = np.clip(w, a + quarter, b - quarter)
         split = split_points(a, b, w, keyable)
         spans_a = np.concatenate([a, split])
         spans_b = np.concatenate([split, b])
-    a = np.concatenate(done_a)
-    order = np.argsort(a)
-    keys = np.append(a[order], n - 1)
+    firsts = np.concatenate([h[0] for h in held])
+    order = np.argsort(firsts)
+    keys = np.append(firsts[order], n - 1)
+    m0 = np.concatenate([h[1] for h in held])[order]
+    m1 = np.concatenate([h[2] for h in held])[order]
     if merge or (merge is None and start is None):  # a refinement of a fit keeps its keys
-        keys = _merge(t, v, keys, bound, rotation)
-    m0, m1, worst, _ = _fit(t, v, keys[:-1], keys[1:], rotation)
-    assert np.all(worst <= bound), "every span holds"
+        keys, m0, m1 = _merge(t, v, keys, m0, m1, bound, rotation)
     d = v.shape[1]
     slope_in = np.zeros((len(keys), d))
     slope_out = np.zeros((len(keys), d))
@@ -91,18 +90,22 @@ def split_points(a: Index, b: Index, worst: Index, keyable: NDArray[np.bool_]) -
     return np.where(pick_l, cand_l, np.where(ok_r, cand_r, worst))  # type: ignore[no-any-return]
 
 
-def _merge(t: Array, v: Array, keys: Index, bound: float, rotation: bool) -> Index:
+def _merge(t: Array, v: Array, keys: Index, m0: Array, m1: Array, bound: float,
+           rotation: bool) -> tuple[Index, Array, Array]:  # fmt: skip
     """Drop interior keys wherever one cubic over both spans beside it still holds: each pass
-    tries every other key (so the tried merges do not overlap), until a pass drops none."""
+    tries every other key (so the tried merges do not overlap); the spans' slopes follow."""
     for parity in (1, 2, 1, 2):
         if len(keys) <= 2:
             break
         inner = np.arange(parity, len(keys) - 1, 2)
-        _, _, worst, _ = _fit(t, v, keys[inner - 1], keys[inner + 1], rotation)
-        drop = inner[worst <= bound]
+        f0, f1, worst, _ = _fit(t, v, keys[inner - 1], keys[inner + 1], rotation)
+        ok = worst <= bound
+        drop = inner[ok]
         if len(drop):
+            m0[drop - 1], m1[drop - 1] = f0[ok], f1[ok]  # span drop-1 now reaches past the dropped key
             keys = np.delete(keys, drop)
-    return keys
+            m0, m1 = np.delete(m0, drop, axis=0), np.delete(m1, drop, axis=0)
+    return keys, m0, m1
 
 
 def _fit(t: Array, v: Array, a: Index, b: Index, rotation: bool) -> tuple[Array, Array, Array, Index]:

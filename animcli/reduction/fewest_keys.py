@@ -36,10 +36,11 @@ PROBES = np.array([0.5])  # where a candidate arc is screened before its full te
 SAFETY = 1.0 - 1e-9  # the search works to a hair inside the bound, so rounding cannot cross it
 
 
-def fewest_linear_keys(t: Array, v: Array, bound: float) -> Index:
+def fewest_linear_keys(t: Array, v: Array, bound: float, beat: int | None = None) -> Index | None:
     """Indices into ``t (N,)`` (increasing) of the fewest keys whose linear interpolation stays
     within ``bound`` (each component) of every sample ``v (N,)`` or ``(N, D)``; always the first
-    and the last sample."""
+    and the last sample. With ``beat``: ``None`` as soon as they are shown to be more than that
+    many (so a caller comparing methods skips the rest of the search)."""
     v = v.reshape(len(t), -1)
     n = len(t)
     if n <= 2:
@@ -69,13 +70,15 @@ def fewest_linear_keys(t: Array, v: Array, bound: float) -> Index:
         if not alive.all():
             bases, lo, hi = bases[alive], lo[alive], hi[alive]
         offset += 1
+    if beat is not None and _layers(reach) > beat:
+        return None
     return _fewest(reach, lambda a, b: lines_hold(t, v, a, b, eps))
 
 
-def fewest_slerp_keys(t: Array, q: Array, bound: float) -> Index:
+def fewest_slerp_keys(t: Array, q: Array, bound: float, beat: int | None = None) -> Index | None:
     """Indices into ``t (N,)`` (increasing) of the fewest keys whose slerp stays within ``bound``
     radians (geodesic angle) of every sample ``q (N, 4)`` (unit, w, x, y, z, sign-continuous);
-    always the first and the last sample."""
+    always the first and the last sample. ``beat``: as for :func:`fewest_linear_keys`."""
     n = len(t)
     if n <= 2:
         return np.arange(n, dtype=np.intp)
@@ -88,7 +91,10 @@ def fewest_slerp_keys(t: Array, q: Array, bound: float) -> Index:
     def probe(a: Index, b: Index) -> NDArray[np.bool_]:
         return arcs_hold(t, q, a, b, near, PROBES)
 
-    return _fewest(_farthest(_reach_limit(t, q, eps), holds, probe), holds)
+    limit = _reach_limit(t, q, eps)
+    if beat is not None and _layers(limit) > beat:  # even the necessary cone needs more
+        return None
+    return _fewest(_farthest(limit, holds, probe), holds)
 
 
 def _reach_limit(t: Array, q: Array, eps: float) -> Index:
@@ -204,14 +210,27 @@ def _inside(a: Index, b: Index) -> tuple[Index, Index]:
     return pair, inner
 
 
+def _layer_ends(reach: Index) -> list[int]:
+    """The breadth-first layers of the relaxation where node ``a`` reaches every node up to
+    ``reach[a]``: layer ``k`` is the nodes ``ends[k - 1] + 1 .. ends[k]``."""
+    n = len(reach)
+    ends = [0]
+    while ends[-1] < n - 1:
+        start = ends[-2] + 1 if len(ends) > 1 else 0
+        ends.append(int(reach[start : ends[-1] + 1].max()))
+    return ends
+
+
+def _layers(reach: Index) -> int:
+    """The fewest nodes on a path through the relaxation: a lower bound on any real path."""
+    return len(_layer_ends(reach))
+
+
 def _fewest(reach: Index, holds: Holds) -> Index:
     """The fewest-node path from node 0 to ``n - 1`` whose every edge holds, given each node's
     farthest edge ``reach`` (steps 2 and 3 of the module docstring)."""
     n = len(reach)
-    ends = [0]  # layer k of the relaxation: nodes ends[k - 1] + 1 .. ends[k]
-    while ends[-1] < n - 1:
-        start = ends[-2] + 1 if len(ends) > 1 else 0
-        ends.append(int(reach[start : ends[-1] + 1].max()))
+    ends = _layer_ends(reach)
     path = [n - 1]  # first try: each step back to the node whose farthest edge is nearest
     for layer in range(len(ends) - 2, -1, -1):
         lo = ends[layer - 1] + 1 if layer else 0
