@@ -7,6 +7,7 @@ import numpy as np
 from . import rotations as rot
 from .clip import Channel, Clip
 from .curves.keyframe_curve import codes_of, distinct
+from .curves.path import PathChannel
 from .curves.rotation_modes import ROTATION_MODE_TABLE
 from .curves.scalar_modes import CUBIC_MODES, SCALAR_MODE_TABLE
 from .errors import ClipWarning
@@ -22,6 +23,9 @@ def summary(clip: Clip) -> list[str]:
              f"{clip.start:g} s to {clip.end:g} s at {clip.fps:g} fps, angles in {clip.units}"]  # fmt: skip
     for name, ch in clip.channels.items():
         modes = sorted(set(ch.modes[:-1] or ch.modes[:1]))
+        if ch.kind == "path":
+            lines += path_summary(clip, name)
+            continue
         kind = f"vector of {ch.dim}" if ch.kind == "vector" else ch.kind
         lines.append(f"  {name}: {kind}, {len(ch.key_times)} key(s) from {ch.key_times[0]:g} to "
                      f"{ch.key_times[-1]:g} s, {', '.join(modes)}")  # fmt: skip
@@ -39,9 +43,35 @@ def clip_warnings(clip: Clip) -> list[ClipWarning]:
     for name, ch in clip.channels.items():
         if ch.kind == "rotation":
             out += _rotation_warnings(clip, name)
-        else:
+        elif ch.kind != "path":
             out += _overshoot(clip, name)
     return out
+
+
+def path_summary(clip: Clip, name: str) -> list[str]:
+    """A path's lines: its shape, length, timing, speed range, cusps and (3D frames) how near
+    the tangent comes to ``up``."""
+    from .loader.path_node import closest_to_up
+
+    ch = clip.channels[name]
+    path = ch.curve
+    assert isinstance(path, PathChannel)
+    shape = f"{'closed ' if path.closed else ''}{path.interp} through {len(path.points)} points in {path.dim}D"
+    t = np.linspace(clip.start, clip.end, 2001)
+    speed = np.abs(path.distance_rate(t))
+    s = np.linspace(0.0, path.length, 4001)
+    tangent = np.linalg.norm(path.at_distance(s, 1), axis=1)
+    cusps = s[1:-1][(tangent[1:-1] < 1e-9 * max(float(tangent.max()), 1e-300))]
+    frame = "" if path.orient == "none" else f", orient {path.orient} (forward {path.forward_name})"
+    lines = [f"  {name}: path, {shape}, length {path.length:.6g}{frame}",
+             f"    timing: {len(ch.key_times)} key(s) from {ch.key_times[0]:g} to {ch.key_times[-1]:g} s, "
+             f"{', '.join(sorted(set(ch.modes[:-1] or ch.modes[:1])))}, as {path.units}; "
+             f"speed {speed.min():.6g} to {speed.max():.6g} per s",
+             f"    cusps (zero tangent): {', '.join(f's={c:.6g}' for c in cusps[:5]) if len(cusps) else 'none'}"]  # fmt: skip
+    if path.dim == 3:
+        angle, at = closest_to_up(path)
+        lines.append(f"    tangent's closest approach to up {path.up.tolist()}: {angle:.3g} degrees at s={at:.6g}")
+    return lines
 
 
 def _dense_times(key_times: np.ndarray, segments: np.ndarray | None = None) -> np.ndarray:
@@ -68,7 +98,7 @@ def _near_lock(ch: Channel, order: str, singular: np.ndarray) -> np.ndarray | No
     keys = ch.key_times
     if len(keys) < 3:
         return None
-    q = curve.quats  # type: ignore[union-attr]
+    q = curve.quats
     key_dist = np.min(np.abs(rot.euler_from_quat(q, order)[:, 1:2] - singular), axis=1)
     theta = 2 * np.arccos(np.clip(np.einsum("ij,ij->i", q[1:], q[:-1]), -1.0, 1.0))
     names = distinct(ch.modes[:-1])
@@ -82,7 +112,7 @@ def _overshoot(clip: Clip, name: str) -> list[ClipWarning]:
     ch = clip.channels[name]
     if not any(SCALAR_MODE_TABLE[m].overshoots for m in ch.modes[:-1]):
         return []
-    keys = ch.curve.values  # type: ignore[union-attr]
+    keys = ch.curve.values
     t = _dense_times(ch.key_times)
     v = ch.curve.sample(t).reshape(len(t), -1)
     lo, hi = keys.min(axis=0), keys.max(axis=0)

@@ -15,9 +15,11 @@ from .curves.scalar import ScalarChannel
 from .errors import ClipWarning
 
 if TYPE_CHECKING:
+    from .curves.path import PathChannel
     from .skeleton import Skeleton
 
 Array = NDArray[np.float64]
+PATH_PARTS = ("orientation", "heading")  # what a skeleton may take from a path besides its position
 NAME_RE = re.compile(r"[A-Za-z_][A-Za-z0-9_-]*\Z")  # channel and joint names: safe as column names
 _UNSAFE = re.compile(r"[^A-Za-z0-9_-]")
 
@@ -43,12 +45,12 @@ def channel_names(written: list[str | None], unnamed: str) -> list[str]:
 
 @dataclass
 class Channel:
-    """One named channel: ``kind`` is ``scalar``, ``vector`` or ``rotation``; ``dim`` its width
-    (1, D or 4 quaternion components)."""
+    """One named channel: ``kind`` is ``scalar``, ``vector``, ``rotation`` or ``path``; ``dim`` its
+    width (1, D, 4 quaternion components, or a path's 2 or 3 coordinates)."""
 
     name: str
     kind: str
-    curve: ScalarChannel | RotationChannel
+    curve: ScalarChannel | RotationChannel | PathChannel
     dim: int
     key_times: Array
     modes: list[str]
@@ -129,12 +131,21 @@ class Clip:
 
     def sample(self, times: ArrayLike, names: list[str] | None = None) -> dict[str, Array]:
         """Values at ``times (M,)``: ``{name: (M,) | (M, D) | (M, 4) quaternions w, x, y, z}``
-        for the channels ``names`` (all by default)."""
+        for the channels ``names`` (all by default); a path gives its positions ``(M, D)``.
+
+        ``names`` may also ask for a path's frame, as a skeleton binds it: ``NAME.orientation``
+        (quaternions ``(M, 4)``) and ``NAME.heading`` (2D: the turn about z in file angle units)."""
         t = np.asarray(times, dtype=np.float64)
         out: dict[str, Array] = {}
         for name, ch in self.channels.items():
             if names is None or name in names:
                 out[name] = ch.curve.sample(t)
+        for name in names or []:
+            base, _, part = name.rpartition(".")
+            ch = self.channels.get(base) if base else None  # type: ignore[assignment]
+            if ch is not None and ch.kind == "path" and part in PATH_PARTS:
+                path = ch.curve
+                out[name] = path.orientation(t) if part == "orientation" else path.heading(t) / self.angle_scale  # type: ignore[union-attr]
         return out
 
     def joint_positions(self, times: ArrayLike) -> dict[str, Array]:
@@ -159,6 +170,19 @@ class Clip:
                 continue
             if isinstance(ch.curve, RotationChannel):
                 out[name] = ch.curve.angular_velocity(t) / self.angle_scale
+            elif ch.kind == "path":
+                out[name] = self._path_derivative(ch.curve, t)  # type: ignore[arg-type]
             else:
                 out[name] = ch.curve.sample(t, derivative=True)
         return out
+
+    def _path_derivative(self, path: PathChannel, t: Array) -> Array:
+        """A path's derivative columns ``(M, C)``: velocity, the frame's angular velocity (file
+        angle units per second, when it has a frame), the distance along it and the speed."""
+        t = t.reshape(-1)
+        parts = [path.sample(t, derivative=True)]
+        if path.orient != "none":
+            parts.append(path.angular_velocity(t) / self.angle_scale)
+        rate = path.distance_rate(t)
+        parts += [path.distance(t)[:, None], np.abs(rate)[:, None]]
+        return np.concatenate(parts, axis=1)

@@ -57,6 +57,12 @@ def parse_channel(
 ) -> ParsedChannel:
     """The channel ``name`` from its mapping node, checked with locations (``ClipError``)."""
     where = f"channels.{name}"
+    from .path_node import is_path
+
+    if is_path(node):
+        from .path_node import parse_path
+
+        return parse_path(name, node, ctx, angle_scale, warnings)
     m = N.mapping(node, ctx, where, CHANNEL_FIELDS)
     if "keys" not in m:
         raise ctx.error(node, where, "missing 'keys'")
@@ -73,7 +79,7 @@ def parse_channel(
         raise ctx.error(m["keys"], f"{where}.keys", "a channel needs at least one key")
     kind = None
     if "type" in m:
-        kind = N.choice(m["type"], ctx, f"{where}.type", ("scalar", "vector", "rotation"), "channel type")
+        kind = N.choice(m["type"], ctx, f"{where}.type", ("scalar", "vector", "rotation", "path"), "channel type")
     if kind is None:
         orientation = any(
             isinstance(k, yaml.MappingNode)

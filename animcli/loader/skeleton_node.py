@@ -14,7 +14,7 @@ from ..skeleton import Joint, Rotate, Shape, Skeleton, Value
 from . import nodes as N
 
 JOINT_FIELDS = ("translate", "rotate", "scale", "draw", "color", "children", "label")
-RENDER_FIELDS = ("size", "background", "view", "camera", "projection", "line_width", "trail", "fps")
+RENDER_FIELDS = ("size", "background", "view", "camera", "projection", "line_width", "trail", "fps", "paths")
 NAMED_COLORS = {
     "black": "#000000", "white": "#ffffff", "red": "#d62728", "green": "#2ca02c", "blue": "#1f77b4",
     "orange": "#ff7f0e", "purple": "#9467bd", "brown": "#8c564b", "pink": "#e377c2", "gray": "#7f7f7f",
@@ -60,7 +60,7 @@ class _Reader:
 
     def values(self, node: yaml.Node, where: str, sizes: tuple[int, ...]) -> list[Value] | str:
         if isinstance(node, yaml.ScalarNode) and not N.is_number(node):
-            ch = self.channel(node, where, ("vector",), "expected a vector channel or a list")
+            ch = self.channel(node, where, ("vector", "path"), "expected a vector or path channel, or a list")
             if ch.dim not in sizes:
                 raise self.ctx.error(node, where, f"vector channel {ch.name!r} has {ch.dim} components; "
                                      f"expected {' or '.join(map(str, sizes))}")  # fmt: skip
@@ -132,9 +132,17 @@ class _Reader:
                                  "'quat'")  # fmt: skip
         if N.is_number(node):
             return Rotate("angle", angle=N.number(node, self.ctx, where))
-        ch = self.channel(node, where, ("scalar", "rotation"), "expected an angle or a rotation channel")
+        ch = self.channel(node, where, ("scalar", "rotation", "path"), "expected an angle, a rotation channel or "
+                          "a path")  # fmt: skip
         if ch.kind == "rotation":
             return Rotate("channel", channel=ch.name)
+        if ch.kind == "path":
+            if getattr(ch.curve, "orient", "none") == "none":
+                raise self.ctx.error(node, where, f"path {ch.name!r} has no frame to turn a joint by: give it "
+                                     "orient: tangent (or frenet, rmf)")  # fmt: skip
+            if ch.dim == 2:
+                return Rotate("angle", angle=f"{ch.name}.heading")
+            return Rotate("channel", channel=f"{ch.name}.orientation")
         return Rotate("angle", angle=ch.name)
 
     def point(self, node: yaml.Node, where: str) -> np.ndarray:
@@ -268,6 +276,8 @@ def parse_render(node: yaml.Node, ctx: N.Ctx, joints: list[str] | None) -> dict[
             from ..errors import suggestion
 
             raise ctx.error(m["trail"], "render.trail", f"no joint {out['trail']!r}{suggestion(out['trail'], joints)}")
+    if "paths" in m:
+        out["paths"] = N.boolean(m["paths"], ctx, "render.paths")
     if "fps" in m:
         fps = N.number(m["fps"], ctx, "render.fps")
         if fps <= 0:

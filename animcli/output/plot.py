@@ -58,7 +58,7 @@ def plot_format(path: str) -> str:
 def default_size(data: PlotData) -> tuple[int, int]:
     """1000 pixels wide, 190 a panel (and 380 for sphere paths)."""
     rows = max(1, len(data.panels))
-    height = 170 + 190 * rows + (380 if data.spheres else 0)
+    height = 170 + 190 * rows + (380 if data.spheres or data.routes else 0)
     return 1000, min(height, 4000)
 
 
@@ -91,7 +91,7 @@ def draw(data: PlotData, path: str, size: tuple[int, int] | None = None) -> Plot
 def _draw(fig, data: PlotData, width: int, height: int) -> PlotResult:  # type: ignore[no-untyped-def]
     result = PlotResult((width, height))
     fig.suptitle(data.title or "animcli", fontsize=13)
-    n_sphere = len(data.spheres)
+    n_sphere = len(data.spheres) + len(data.routes)
     if n_sphere:
         top, bottom = fig.subfigures(2, 1, height_ratios=[max(1, len(data.panels)) * 190, 380])
     else:
@@ -103,10 +103,38 @@ def _draw(fig, data: PlotData, width: int, height: int) -> PlotResult:  # type: 
             _draw_panel(ax, panel, modes, result)
         axes[-1].set_xlabel("time (s)")
     if bottom is not None:
-        saxes = bottom.subplots(1, n_sphere, subplot_kw={"projection": "3d"}, squeeze=False)[0]
-        for ax, (name, paths) in zip(saxes, data.spheres.items(), strict=True):
+        column = 0
+        for name, paths in data.spheres.items():
+            column += 1
+            ax = bottom.add_subplot(1, n_sphere, column, projection="3d")
             _draw_sphere(ax, name, paths, _modes(data), result)
+        for route in data.routes.values():
+            column += 1
+            ax = bottom.add_subplot(1, n_sphere, column, **({"projection": "3d"} if route.dim == 3 else {}))
+            _draw_route(ax, route, result)
     return result
+
+
+def _draw_route(ax, route, result: PlotResult) -> None:  # type: ignore[no-untyped-def]
+    """A path's route: the curve, its points (squares) and the traveller at equal time steps (dots)."""
+    c, p, k = route.curve, route.points, route.ticks
+    if route.dim == 3:
+        ax.plot(c[:, 0], c[:, 1], c[:, 2], color=PALETTE[0], lw=1.8, label=route.label)
+        ax.scatter(p[:, 0], p[:, 1], p[:, 2], marker="s", color="black", s=18, depthshade=False, label="points")
+        ax.scatter(k[:, 0], k[:, 1], k[:, 2], color=PALETTE[1], s=10, depthshade=False, label="equal time steps")
+        ax.set_zlabel("z")
+        ax.set_box_aspect((1, 1, 1))
+    else:
+        ax.plot(c[:, 0], c[:, 1], color=PALETTE[0], lw=1.8, label=route.label)
+        ax.plot(p[:, 0], p[:, 1], "s", color="black", ms=5, mfc="white", label="points")
+        ax.plot(k[:, 0], k[:, 1], "o", color=PALETTE[1], ms=3.5, label="equal time steps")
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.grid(True, alpha=0.25)
+    ax.set_title(f"{route.label}: route", fontsize=10)
+    ax.set_xlabel("x")
+    ax.set_ylabel("y")
+    ax.legend(loc="upper left", fontsize=7, frameon=False)
+    result.curves[f"route {route.label}"] = Drawn(np.arange(len(c), dtype=float), c, PALETTE[0], np.empty((0, 2)))
 
 
 def _modes(data: PlotData) -> list[str]:

@@ -12,6 +12,7 @@ from numpy.typing import NDArray
 
 from .. import rotations as rot
 from ..clip import Clip
+from ..curves.path import PathChannel
 from ..curves.rotation import RotationChannel
 from ..curves.rotation_modes import ROTATION_MODES
 from ..curves.scalar import SCALAR_MODES, ScalarChannel
@@ -66,12 +67,25 @@ class SpherePath:
 
 
 @dataclass
+class Route:
+    """A path channel's route in space: the curve ``(M, D)``, its points ``(K, D)`` and where the
+    traveller is at equal time steps ``(T, D)`` (their spacing shows the easing)."""
+
+    label: str
+    curve: Array
+    points: Array
+    ticks: Array
+    dim: int
+
+
+@dataclass
 class PlotData:
-    """Everything a plot shows, as arrays: panels, sphere paths, compared modes, warnings."""
+    """Everything a plot shows, as arrays: panels, sphere paths, routes, compared modes, warnings."""
 
     title: str
     panels: list[Panel]
     spheres: dict[str, list[SpherePath]] = field(default_factory=dict)
+    routes: dict[str, Route] = field(default_factory=dict)
     source: str = "<plot>"  # the file the data came from, for messages
     compare: list[str] = field(default_factory=list)  # the compared modes, in the order given
     warnings: list[str] = field(default_factory=list)
@@ -112,8 +126,13 @@ def from_clip(
     panels: list[Panel] = []
     speed_panels: list[Panel] = []
     spheres: dict[str, list[SpherePath]] = {}
+    routes: dict[str, Route] = {}
     for name in names:
         ch = clip.channels[name]
+        if ch.kind == "path":
+            routes[name] = _route(clip, name)
+            panels += _path_panels(clip, name, t)
+            continue
         labels = _labels(name, clip, rep)
         variants = _variants(ch.curve, compare)
         if compare and not variants:  # none of the modes applies to this kind: its own curve, said once
@@ -147,7 +166,33 @@ def from_clip(
         if velocity:
             speed_panels.append(speed)
     warnings = _skipped_modes(clip, names, compare)
-    return PlotData(clip.name, panels + speed_panels, spheres, clip.source, list(compare or []), warnings)
+    return PlotData(clip.name, panels + speed_panels, spheres, routes, clip.source, list(compare or []), warnings)
+
+
+TICKS = 21  # traveller positions at equal time steps on a route
+
+
+def _route(clip: Clip, name: str) -> Route:
+    path = clip.channels[name].curve
+    assert isinstance(path, PathChannel)
+    curve = path.at_distance(np.linspace(0.0, path.length, 400))[:, : path.dim]
+    first, last = float(path.times[0]), float(path.times[-1])
+    ticks = path.sample(np.linspace(first, last if last > first else first + 1, TICKS))
+    return Route(name, curve, path.points, ticks, path.dim)
+
+
+def _path_panels(clip: Clip, name: str, t: Array) -> list[Panel]:
+    """A path's timing (the fraction or distance travelled, with its keys) and its speed."""
+    ch = clip.channels[name]
+    path = ch.curve
+    assert isinstance(path, PathChannel)
+    inside = (t >= ch.key_times[0]) & (t <= ch.key_times[-1])
+    timing = Panel(f"{name}: timing", "fraction of length" if path.units == "fraction" else "distance")
+    timing.curves.append(Curve(f"{name}.u", t, np.asarray(path.timing.sample(t), dtype=np.float64), inside))
+    timing.keys = Keys(ch.key_times, path.timing.values[:, :1], ch.modes)
+    speed = Panel(f"{name}: speed", "length/s")
+    speed.curves.append(Curve(f"{name}.speed", t, np.abs(path.distance_rate(t)), inside))
+    return [timing, speed]
 
 
 def _skipped_modes(clip: Clip, names: list[str], compare: list[str] | None) -> list[str]:

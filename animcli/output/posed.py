@@ -104,12 +104,29 @@ def pose_figure(clip: Clip, times: Array) -> PosedFigure:
     if skeleton.dim == 3:
         for seg in _ground_grid(all_points):
             figure.items.append(WorldItem("line", np.broadcast_to(seg, (frames, 2, 3)), GRID_COLOR, role="grid"))
+    if clip.render.get("paths", True):
+        figure.items += _path_items(clip, skeleton, poses, frames)
     figure.items += shapes
     for k, joint in enumerate(skeleton.joints):
         figure.items.append(WorldItem("dot", origins[k][:, None, :], darker(joint.color), joint=k))
         if joint.label:
             figure.items.append(WorldItem("text", origins[k][:, None, :], "", joint=k, text=joint.label, role="label"))
     return figure
+
+
+def _path_items(clip: Clip, skeleton: Skeleton, poses: list[Pose], frames: int) -> list[WorldItem]:
+    """Each path a joint travels (its ``translate``), drawn faintly in the joint's parent frame."""
+    items = []
+    for k, joint in enumerate(skeleton.joints):
+        name = joint.translate
+        if not isinstance(name, str) or clip.channels[name].kind != "path":
+            continue
+        path = clip.channels[name].curve
+        count = 241 if frames <= 2000 else 61
+        pts = path.at_distance(np.linspace(0.0, path.length, count))  # type: ignore[union-attr]
+        world = np.broadcast_to(pts, (frames, count, 3)) if joint.parent < 0 else poses[joint.parent].apply(pts)
+        items.append(WorldItem("line", world, _mix(joint.color, (255, 255, 255), 0.6), k, role="grid"))
+    return items
 
 
 def _shape_items(k: int, joint: Joint, shape: Shape, pose: Pose, dim: int) -> list[WorldItem]:

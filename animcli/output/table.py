@@ -35,10 +35,12 @@ class RotationColumns:
     An ``euler``-mode channel shown in its own order gives the angles it interpolates, so its
     written angles come back at its keys."""
 
-    def __init__(self, rep: Representation, curve: RotationChannel, angle_scale: float,
+    def __init__(self, rep: Representation, curve: RotationChannel | None, angle_scale: float,
                  written: Array | None = None) -> None:  # fmt: skip
+        """``curve`` is ``None`` for orientations that are not a rotation channel's (a path's frame)."""
         self.rep, self.curve, self.scale, self.written = rep, curve, angle_scale, written
-        self.direct = rep.kind == "euler" and rep.order == curve.order and curve.interpolates_angles
+        self.direct = (curve is not None and rep.kind == "euler" and rep.order == curve.order
+                       and curve.interpolates_angles)  # fmt: skip
         self.proper = rep.kind == "euler" and rep.order[0].lower() == rep.order[2].lower()
         self.last_quat: Array | None = None
         self.last: Array | None = None  # last angles or rotation vector, radians
@@ -57,7 +59,7 @@ class RotationColumns:
         if rule == "none":
             return rep.convert(q, self.scale)
         if rule == "euler":
-            if self.direct:
+            if self.direct and self.curve is not None:
                 out = self.curve.euler_angles(t)
             else:
                 out = continuous_triples(rep.form.from_quat(q, rep.order), self.proper, self.last)
@@ -77,7 +79,7 @@ class RotationColumns:
 
     def _at_keys(self, t: Array, angles: Array) -> Array:
         """The written angles (file units, exactly as in the file) at the keys' own times."""
-        if self.written is None or len(t) == 0:
+        if self.written is None or len(t) == 0 or self.curve is None:
             return angles
         keys = self.curve.times
         i = np.clip(np.searchsorted(keys, t), 0, len(keys) - 1)
@@ -96,6 +98,11 @@ def joint_columns(clip: Clip, skeleton: Skeleton, t: Array) -> list[tuple[str, A
     poses = skeleton.poses(samples, len(t), clip.angle_scale)
     return [(f"{j.name}.p{a}", np.broadcast_to(poses[k].t[i], (len(t),))) for k, j in enumerate(skeleton.joints)
             for i, a in enumerate(axes)]  # fmt: skip
+
+
+def _has_frame(curve: object) -> bool:
+    """Whether a path channel has an orientation (``orient`` set)."""
+    return getattr(curve, "orient", "none") != "none"
 
 
 @dataclass
@@ -126,6 +133,10 @@ class TableSpec:
                 cols.append(name)
             elif ch.kind == "vector":
                 cols += [f"{name}.{i}" for i in range(ch.dim)]
+            elif ch.kind == "path":
+                cols += [f"{name}.{i}" for i in range(ch.dim)]
+                if _has_frame(ch.curve):
+                    cols += [f"{name}.{s}" for s in self.rep.suffixes()]
             else:
                 cols += [f"{name}.{s}" for s in self.rep.suffixes()]
         if self.extra is not None:
@@ -137,6 +148,11 @@ class TableSpec:
                     cols.append(f"{name}.d")
                 elif ch.kind == "vector":
                     cols += [f"{name}.{i}.d" for i in range(ch.dim)]
+                elif ch.kind == "path":
+                    cols += [f"{name}.{i}.d" for i in range(ch.dim)]
+                    if _has_frame(ch.curve):
+                        cols += [f"{name}.wx", f"{name}.wy", f"{name}.wz"]
+                    cols += [f"{name}.s", f"{name}.speed"]
                 else:
                     cols += [f"{name}.wx", f"{name}.wy", f"{name}.wz"]
         return cols
@@ -145,6 +161,8 @@ class TableSpec:
         """Blocks ``(m, C)`` of the table, one per block of times, rotation columns continuous."""
         columns = {name: RotationColumns(self.rep, ch.curve, self.clip.angle_scale, ch.written_angles)
                    for name, ch in self.clip.channels.items() if isinstance(ch.curve, RotationChannel)}  # fmt: skip
+        frames = {name: RotationColumns(self.rep, None, self.clip.angle_scale)
+                  for name, ch in self.clip.channels.items() if ch.kind == "path" and _has_frame(ch.curve)}  # fmt: skip
         for t in times:
             values = self.clip.sample(t, self.names)
             blocks: list[Array] = [t[:, None]]
@@ -153,6 +171,8 @@ class TableSpec:
                 if name in columns:
                     v = columns[name](t, v)
                 blocks.append(v.reshape(len(t), -1))
+                if name in frames:
+                    blocks.append(frames[name](t, self.clip.channels[name].curve.orientation(t)))  # type: ignore[union-attr]
             if self.extra is not None:
                 blocks += [col.reshape(len(t), 1) for _, col in self.extra(t)]
             if self.derivative:
