@@ -138,6 +138,15 @@ def _nodes_and_tracks(clip: Clip, max_error: float, max_angle: float) -> tuple[l
                 nodes.append({"name": name})
                 tracks.append(_vector_track(clip, len(nodes) - 1, "translation", name, ch.curve, max_error))  # type: ignore[arg-type]
                 used.add(name)
+            elif ch.kind == "path":  # a node that travels it (and turns with its frame)
+                nodes.append({"name": name})
+                curve = ch.curve
+                tracks.append(_bake(clip, len(nodes) - 1, "translation", name,
+                                    lambda t, c=curve: _three(c.sample(t), "translation"), max_error, False))  # fmt: skip
+                if getattr(curve, "orient", "none") != "none":
+                    tracks.append(_bake(clip, len(nodes) - 1, "rotation", name,
+                                        lambda t, c=curve: rot.quat_shortest_path(c.orientation(t)), max_angle, True))  # fmt: skip
+                used.add(name)
     unused = [n for n in clip.channels if n not in used]
     return nodes, tracks, unused
 
@@ -147,7 +156,11 @@ def _joint_tracks(clip: Clip, i: int, j: Joint, dim: int, node: dict[str, Any], 
     out: list[Track] = []
     scale = np.pi / 180 if clip.units == "degrees" else 1.0
     for part, path in ((j.translate, "translation"), (j.scale, "scale")):
-        if isinstance(part, str):
+        if isinstance(part, str) and clip.channels[part].kind == "path":
+            curve = clip.channels[part].curve
+            out.append(_bake(clip, i, path, part, lambda t, c=curve: _three(c.sample(t), path), max_error, False))
+            used.add(part)
+        elif isinstance(part, str):
             ch = clip.channels[part]
             values = ch.curve
             out.append(_vector_track(clip, i, path, part, values, max_error, pad=dim == 2 and path == "translation"))  # type: ignore[arg-type]
@@ -161,14 +174,19 @@ def _joint_tracks(clip: Clip, i: int, j: Joint, dim: int, node: dict[str, Any], 
             if v != ([0.0] * 3 if path == "translation" else [1.0] * 3):
                 node[path] = v
     r = j.rotate
-    if r.kind == "channel":
+    if r.kind == "channel" and r.channel not in clip.channels:  # a path's frame (NAME.orientation)
+        base = r.channel.rpartition(".")[0]
+        out.append(_bake(clip, i, "rotation", base, lambda t: rot.quat_shortest_path(clip.sample(t, [r.channel])[r.channel]),
+                         max_angle, True))  # fmt: skip
+        used.add(base)
+    elif r.kind == "channel":
         out.append(_rotation_track(clip, i, r.channel, clip.channels[r.channel].curve, max_angle))  # type: ignore[arg-type]
         used.add(r.channel)
     elif r.kind != "none":
         names = [v for v in [*r.values, r.angle] if isinstance(v, str)]
         if names:
             out.append(_baked_joint_rotation(clip, i, j, max_angle, scale))
-            used.update(names)
+            used.update(n.rpartition(".")[0] if n not in clip.channels else n for n in names)
         else:
             q = _constant_rotation(j, scale)
             if not np.allclose(q, [1, 0, 0, 0], atol=0, rtol=0):
@@ -246,9 +264,10 @@ def _rotation_track(clip: Clip, node: int, name: str, curve: RotationChannel, ma
 
 
 def _baked_joint_rotation(clip: Clip, node: int, j: Joint, max_angle: float, scale: float) -> Track:
+    names = [v for v in [*j.rotate.values, j.rotate.angle] if isinstance(v, str)]
+
     def sample(t: Array) -> Array:
-        samples = {n: ch.curve.sample(t).reshape(len(t), -1)[:, 0] if ch.kind == "scalar" else ch.curve.sample(t)
-                   for n, ch in clip.channels.items()}  # fmt: skip
+        samples = clip.sample(t, names)  # scalar channels (M,); a path's heading too
         return rot.quat_shortest_path(rotation_quats(j.rotate, samples, len(t), scale))
 
     return _bake(clip, node, "rotation", f"rotation of joint {j.name}", sample, max_angle, True)

@@ -70,7 +70,30 @@ def _mode(modes: list[str]) -> tuple[str | None, list[str] | None]:
     return (names[0], None) if len(names) == 1 else (None, seg + seg[-1:])
 
 
+def _path(name: str, ch: Channel) -> list[str]:
+    """A path channel: its points (bezier: with handles), curve settings, frame and timing."""
+    path = ch.curve
+    lines = [f"  {name}:", "    type: path", f"    interp: {path.interp}"]  # type: ignore[union-attr]
+    if path.interp == "bezier":  # type: ignore[union-attr]
+        ins, outs = path.handles  # type: ignore[union-attr, misc]
+        pts = ", ".join(f"{{at: {_list(p)}, in: {_list(i)}, out: {_list(o)}}}"
+                        for p, i, o in zip(path.points, ins, outs, strict=True))  # type: ignore[union-attr]  # fmt: skip
+        lines.append(f"    points: [{pts}]")
+    else:
+        lines.append(f"    points: {_list(path.points)}")  # type: ignore[union-attr]
+    if path.interp == "catmull-rom":  # type: ignore[union-attr]
+        lines.append(f"    alpha: {_num(path.alpha)}")  # type: ignore[union-attr]
+    lines.append(f"    closed: {'true' if path.closed else 'false'}")  # type: ignore[union-attr]
+    lines += [f"    orient: {path.orient}", f"    forward: {path.forward_name}", f"    up: {_list(path.up)}"]  # type: ignore[union-attr]
+    timing = path.timing  # type: ignore[union-attr]
+    inner = _channel("timing", Channel("timing", "scalar", timing, 1, timing.times, list(timing.modes)))
+    lines += ["  " + inner[0], f"      units: {path.units}"] + ["  " + line for line in inner[1:]]  # type: ignore[union-attr]
+    return lines
+
+
 def _channel(name: str, ch: Channel) -> list[str]:
+    if ch.kind == "path":
+        return _path(name, ch)
     curve = ch.curve
     lines = [f"  {name}:", f"    type: {ch.kind}"]
     one, per_key = _mode(list(curve.modes))
@@ -138,8 +161,9 @@ def _bound(value: Any) -> str:
 def _joint(j: Joint, dim: int) -> list[str]:
     lines = [f"translate: {_bound(j.translate)}"]
     r = j.rotate
-    if r.kind == "channel":
-        lines.append(f"rotate: {r.channel}")
+    if r.kind == "channel" or (r.kind == "angle" and isinstance(r.angle, str) and r.angle.endswith(".heading")):
+        bound = r.channel if r.kind == "channel" else str(r.angle)
+        lines.append(f"rotate: {bound.removesuffix('.orientation').removesuffix('.heading')}")  # a path's own frame
     elif r.kind == "quat":
         lines.append(f"rotate: {{quat: {_bound(r.values)}}}")
     elif r.kind == "euler":

@@ -75,7 +75,7 @@ def reduce_clip(
     fps: float | None = None,
 ) -> tuple[Clip, list[ChannelReport]]:
     """The clip with the channels ``channels`` (all by default) reduced, and one report per
-    reduced channel. ``max_error`` is in each channel's value units (every component),
+    reduced channel (path channels have no keys to reduce: they are kept as they are). ``max_error`` is in each channel's value units (every component),
     ``max_angle`` in degrees (the geodesic angle), ``fps`` the reference grid's rate (default
     the clip's). ``ValueError`` for an unknown ``interp`` or channel, or a bound that is not positive."""
     if interp not in INTERPS:
@@ -91,7 +91,7 @@ def reduce_clip(
             raise ValueError(f"no channel {name!r}")
     frames = frame_times(clip.start, clip.end, rate)
     jobs = [(name, clip.channels[name], np.deg2rad(max_angle) if clip.channels[name].kind == "rotation" else max_error)
-            for name in clip.channels if name in names]  # fmt: skip
+            for name in clip.channels if name in names and clip.channels[name].kind != "path"]  # fmt: skip
     results = _run(jobs, frames, interp)
     out: dict[str, Channel] = dict(clip.channels)
     reports = []
