@@ -156,7 +156,7 @@ class Clip:
         t = np.asarray(times, dtype=np.float64).reshape(-1)
         used = self.skeleton.channels_used()
         scale = np.pi / 180 if self.units == "degrees" else 1.0
-        poses = self.skeleton.poses(self.sample(t, [n for n in self.channels if n in used]), len(t), scale)
+        poses = self.skeleton.poses(self.sample(t, sorted(used)), len(t), scale)
         dim = self.skeleton.dim
         return {j.name: p.origin()[:, :dim] for j, p in zip(self.skeleton.joints, poses, strict=True)}
 
