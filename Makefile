@@ -21,8 +21,11 @@ demo: $(STAMP)
 	$(BIN)/animcli render examples/arm.yaml -o out/arm.gif
 	$(BIN)/animcli render examples/robot.yaml -o out/robot.gif
 	$(BIN)/animcli render examples/tumble.yaml -o out/tumble.gif
-	@echo "demo: samples in out/arm.csv ($$(wc -l < out/arm.csv) lines); plots out/arm.png, out/head-modes.png;"
-	@echo "      animations out/arm.gif, out/robot.gif, out/tumble.gif"
+	$(BIN)/animcli plot examples/cart.yaml -o out/cart.png
+	$(BIN)/animcli render examples/cart.yaml -o out/cart.gif
+	$(BIN)/animcli render examples/flythrough.yaml -o out/flythrough.gif
+	@echo "demo: samples in out/arm.csv ($$(wc -l < out/arm.csv) lines); plots out/arm.png, out/head-modes.png,"
+	@echo "      out/cart.png; animations out/arm.gif, out/robot.gif, out/tumble.gif, out/cart.gif, out/flythrough.gif"
 
 # test-only oracles from npm (Khronos glTF-Validator, three.js), pinned by package-lock.json; where npm
 # is absent the tests that need them skip with a one-line reason
