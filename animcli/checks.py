@@ -8,7 +8,9 @@ from . import rotations as rot
 from .clip import Channel, Clip
 from .curves.keyframe_curve import codes_of, distinct
 from .curves.path import PathChannel
+from .curves.rotation import RotationChannel
 from .curves.rotation_modes import ROTATION_MODE_TABLE
+from .curves.scalar import ScalarChannel
 from .curves.scalar_modes import CUBIC_MODES, SCALAR_MODE_TABLE
 from .errors import ClipWarning
 
@@ -67,7 +69,7 @@ def path_summary(clip: Clip, name: str) -> list[str]:
              f"    timing: {len(ch.key_times)} key(s) from {ch.key_times[0]:g} to {ch.key_times[-1]:g} s, "
              f"{', '.join(sorted(set(ch.modes[:-1] or ch.modes[:1])))}, as {path.units}; "
              f"speed {speed.min():.6g} to {speed.max():.6g} per s",
-             f"    cusps (zero tangent): {', '.join(f's={c:.6g}' for c in cusps[:5]) if len(cusps) else 'none'}"]  # fmt: skip
+             f"    cusps (zero tangent): {', '.join(f's={c:.6g}' for c in cusps[:5]) or 'none'}"]  # fmt: skip
     if path.dim == 3:
         angle, at = closest_to_up(path)
         lines.append(f"    tangent's closest approach to up {path.up.tolist()}: {angle:.3g} degrees at s={at:.6g}")
@@ -95,6 +97,7 @@ def _near_lock(ch: Channel, order: str, singular: np.ndarray) -> np.ndarray | No
     between its keys (angle θ) stays within θ/2 of a key's middle angle; segments of other modes
     get twice the angles of it and its neighbours. The rest need no samples."""
     curve = ch.curve
+    assert isinstance(curve, RotationChannel)
     keys = ch.key_times
     if len(keys) < 3:
         return None
@@ -112,6 +115,7 @@ def _overshoot(clip: Clip, name: str) -> list[ClipWarning]:
     ch = clip.channels[name]
     if not any(SCALAR_MODE_TABLE[m].overshoots for m in ch.modes[:-1]):
         return []
+    assert isinstance(ch.curve, ScalarChannel)
     keys = ch.curve.values
     t = _dense_times(ch.key_times)
     v = ch.curve.sample(t).reshape(len(t), -1)

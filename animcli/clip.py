@@ -134,13 +134,15 @@ class Clip:
         for the channels ``names`` (all by default); a path gives its positions ``(M, D)``.
 
         ``names`` may also ask for a path's frame, as a skeleton binds it: ``NAME.orientation``
-        (quaternions ``(M, 4)``) and ``NAME.heading`` (2D: the turn about z in file angle units)."""
+        (quaternions ``(M, 4)``) and ``NAME.heading`` (2D: the turn about z in file angle units);
+        without ``names`` those the skeleton binds are included."""
         t = np.asarray(times, dtype=np.float64)
         out: dict[str, Array] = {}
         for name, ch in self.channels.items():
             if names is None or name in names:
                 out[name] = ch.curve.sample(t)
-        for name in names or []:
+        wanted = names if names is not None else sorted(self.skeleton.channels_used()) if self.skeleton else []
+        for name in wanted:
             base, _, part = name.rpartition(".")
             ch = self.channels.get(base) if base else None  # type: ignore[assignment]
             if ch is not None and ch.kind == "path" and part in PATH_PARTS:

@@ -209,8 +209,8 @@ def _reinterpolate(clip: Clip, mode: str) -> None:
         raise UsageError(f"unknown mode {mode!r}{suggestion(mode, both)}")
     for ch in clip.channels.values():
         table = ROTATION_MODE_TABLE if ch.kind == "rotation" else SCALAR_MODE_TABLE
-        if mode in table:
-            ch.curve = ch.curve.with_mode(mode)  # type: ignore[assignment]
+        if mode in table and ch.kind != "path":
+            ch.curve = ch.curve.with_mode(mode)  # type: ignore[assignment, union-attr]
             ch.modes = list(ch.curve.modes)
 
 

@@ -140,12 +140,11 @@ def _nodes_and_tracks(clip: Clip, max_error: float, max_angle: float) -> tuple[l
                 used.add(name)
             elif ch.kind == "path":  # a node that travels it (and turns with its frame)
                 nodes.append({"name": name})
-                curve = ch.curve
-                tracks.append(_bake(clip, len(nodes) - 1, "translation", name,
-                                    lambda t, c=curve: _three(c.sample(t), "translation"), max_error, False))  # fmt: skip
-                if getattr(curve, "orient", "none") != "none":
-                    tracks.append(_bake(clip, len(nodes) - 1, "rotation", name,
-                                        lambda t, c=curve: rot.quat_shortest_path(c.orientation(t)), max_angle, True))  # fmt: skip
+                tracks.append(_bake(clip, len(nodes) - 1, "translation", name, _path_positions(ch.curve, "translation"),
+                                    max_error, False))  # fmt: skip
+                if getattr(ch.curve, "orient", "none") != "none":
+                    frame = _path_frame(clip, f"{name}.orientation")
+                    tracks.append(_bake(clip, len(nodes) - 1, "rotation", name, frame, max_angle, True))
                 used.add(name)
     unused = [n for n in clip.channels if n not in used]
     return nodes, tracks, unused
@@ -157,8 +156,7 @@ def _joint_tracks(clip: Clip, i: int, j: Joint, dim: int, node: dict[str, Any], 
     scale = np.pi / 180 if clip.units == "degrees" else 1.0
     for part, path in ((j.translate, "translation"), (j.scale, "scale")):
         if isinstance(part, str) and clip.channels[part].kind == "path":
-            curve = clip.channels[part].curve
-            out.append(_bake(clip, i, path, part, lambda t, c=curve: _three(c.sample(t), path), max_error, False))
+            out.append(_bake(clip, i, path, part, _path_positions(clip.channels[part].curve, path), max_error, False))
             used.add(part)
         elif isinstance(part, str):
             ch = clip.channels[part]
@@ -176,8 +174,7 @@ def _joint_tracks(clip: Clip, i: int, j: Joint, dim: int, node: dict[str, Any], 
     r = j.rotate
     if r.kind == "channel" and r.channel not in clip.channels:  # a path's frame (NAME.orientation)
         base = r.channel.rpartition(".")[0]
-        out.append(_bake(clip, i, "rotation", base, lambda t: rot.quat_shortest_path(clip.sample(t, [r.channel])[r.channel]),
-                         max_angle, True))  # fmt: skip
+        out.append(_bake(clip, i, "rotation", base, _path_frame(clip, r.channel), max_angle, True))
         used.add(base)
     elif r.kind == "channel":
         out.append(_rotation_track(clip, i, r.channel, clip.channels[r.channel].curve, max_angle))  # type: ignore[arg-type]
@@ -192,6 +189,16 @@ def _joint_tracks(clip: Clip, i: int, j: Joint, dim: int, node: dict[str, Any], 
             if not np.allclose(q, [1, 0, 0, 0], atol=0, rtol=0):
                 node["rotation"] = q[[1, 2, 3, 0]].tolist()
     return out
+
+
+def _path_positions(curve: Any, path: str) -> Any:
+    """A baking sampler of a path channel's positions as a node's ``(M, 3)`` translation."""
+    return lambda t: _three(curve.sample(t), path)
+
+
+def _path_frame(clip: Clip, bound: str) -> Any:
+    """A baking sampler of a path's frame (``NAME.orientation``), sign-continuous."""
+    return lambda t: rot.quat_shortest_path(clip.sample(t, [bound])[bound])
 
 
 def _constant_rotation(j: Joint, scale: float) -> Array:

@@ -36,10 +36,11 @@ def parse_path(name: str, node: yaml.Node, ctx: N.Ctx, angle_scale: float,
 
     where = f"channels.{name}"
     m = N.mapping(node, ctx, where, PATH_FIELDS)
-    for need in ("points", "timing"):
-        if need not in m:
-            raise ctx.error(node, where, f"a path needs '{need}'" + (
-                " (a scalar channel: [t, u] keys with u the fraction of the length travelled)" if need == "timing" else ""))  # fmt: skip
+    if "points" not in m:
+        raise ctx.error(node, where, "a path needs 'points'")
+    if "timing" not in m:
+        raise ctx.error(node, where, "a path needs 'timing' (a scalar channel: [t, u] keys, u the fraction of the "
+                        "length travelled)")  # fmt: skip
     interp = N.choice(m["interp"], ctx, f"{where}.interp", PATH_INTERPS, "path interpolation") \
         if "interp" in m else "catmull-rom"  # fmt: skip
     points, ins, outs = _points(m["points"], ctx, f"{where}.points", interp)

@@ -134,9 +134,11 @@ def from_clip(
             panels += _path_panels(clip, name, t)
             continue
         labels = _labels(name, clip, rep)
-        variants = _variants(ch.curve, compare)
+        own = ch.curve
+        assert isinstance(own, (ScalarChannel, RotationChannel))
+        variants = _variants(own, compare)
         if compare and not variants:  # none of the modes applies to this kind: its own curve, said once
-            variants = [("", ch.curve)]
+            variants = [("", own)]
         unit = _unit_label(clip, rep) if ch.kind == "rotation" else "value"
         panel = Panel(name, unit)
         speed = Panel(f"{name}: angular speed" if ch.kind == "rotation" else f"{name}: rate of change",
@@ -160,7 +162,7 @@ def from_clip(
                 pts = rot.quat_rotate(curve.sample(t), REFERENCE)
                 kp = rot.quat_rotate(curve.quats, REFERENCE)
                 spheres.setdefault(name, []).append(SpherePath(f"{name}{suffix}", pts, kp, mode))
-        key_values = _key_values(ch.curve, t, ch.key_times, rep, clip, ch.written_angles)
+        key_values = _key_values(own, t, ch.key_times, rep, clip, ch.written_angles)
         panel.keys = Keys(ch.key_times, key_values, ch.modes)
         panels.append(panel)
         if velocity:

@@ -75,7 +75,8 @@ def reduce_clip(
     fps: float | None = None,
 ) -> tuple[Clip, list[ChannelReport]]:
     """The clip with the channels ``channels`` (all by default) reduced, and one report per
-    reduced channel (path channels have no keys to reduce: they are kept as they are). ``max_error`` is in each channel's value units (every component),
+    reduced channel (path channels have no keys to reduce: they are kept as they are).
+    ``max_error`` is in each channel's value units (every component),
     ``max_angle`` in degrees (the geodesic angle), ``fps`` the reference grid's rate (default
     the clip's). ``ValueError`` for an unknown ``interp`` or channel, or a bound that is not positive."""
     if interp not in INTERPS:
@@ -98,7 +99,7 @@ def reduce_clip(
     for (name, ch, bound), (keys, error, at) in zip(jobs, results, strict=True):
         if error > bound:  # pragma: no cover - the fitters hold the bound on this grid by construction
             raise AssertionError(f"{name}: error {error} above the bound {bound}")
-        curve = _build(ch.curve, keys)
+        curve = _build(_keyed(ch), keys)
         out[name] = Channel(name, ch.kind, curve, ch.dim, curve.times, list(curve.modes))
         rotation = ch.kind == "rotation"
         reports.append(ChannelReport(name, len(ch.curve.times), len(curve.times), _mode_name(curve.modes),
@@ -118,7 +119,7 @@ def _run(jobs: list[tuple[str, Channel, float]], frames: Array, interp: str) -> 
     work = sum(min(len(frames), 10**7) + len(ch.key_times) for _, ch, _ in jobs)
     workers = min(os.cpu_count() or 1, PARALLEL_WORKERS, len(jobs))
     if work < PARALLEL_WORK or workers < 2 or "fork" not in multiprocessing.get_all_start_methods():
-        return [_one_channel(ch.curve, frames, bound, interp) for _, ch, bound in jobs]
+        return [_one_channel(_keyed(ch), frames, bound, interp) for _, ch, bound in jobs]
     _JOBS[:], _FRAMES[:] = jobs, [frames]
     try:
         context = multiprocessing.get_context("fork")
@@ -131,7 +132,13 @@ def _run(jobs: list[tuple[str, Channel, float]], frames: Array, interp: str) -> 
 
 def _job(index: int, interp: str) -> tuple[_Keys, float, float]:
     _, ch, bound = _JOBS[index]
-    return _one_channel(ch.curve, _FRAMES[0], bound, interp)
+    return _one_channel(_keyed(ch), _FRAMES[0], bound, interp)
+
+
+def _keyed(ch: Channel) -> ScalarChannel | RotationChannel:
+    """A reduced channel's curve (paths never get here: they have no keys to reduce)."""
+    assert isinstance(ch.curve, (ScalarChannel, RotationChannel))
+    return ch.curve
 
 
 def _one_channel(curve: ScalarChannel | RotationChannel, frames: Array, bound: float,
