@@ -15,7 +15,16 @@ import time
 
 import numpy as np
 
-from . import bvh_cases, curves_cases, gltf_cases, kinematics_cases, large_clip_checks, output_cases, reduce_cases
+from . import (
+    bvh_cases,
+    curves_cases,
+    gltf_cases,
+    kinematics_cases,
+    large_clip_checks,
+    output_cases,
+    path_cases,
+    reduce_cases,
+)
 from .checks import checks
 from .harness import header, row
 
@@ -37,6 +46,7 @@ def main() -> int:
             "kinematics": lambda: kinematics_cases.cases(rng),
             "gltf": lambda: [gltf_cases.import_case()],
             "bvh": lambda: bvh_cases.cases(folder),
+            "paths": lambda: path_cases.cases(),
             "output": lambda: [output_cases.csv_case(rng, folder), output_cases.render_case(folder),
                                output_cases.startup_case(folder)],
         }  # fmt: skip
@@ -57,6 +67,9 @@ def main() -> int:
         if not only or "large" in only:
             print()
             for line in large_clip_checks.checks(folder):
+                print(line, flush=True)
+        if not only or "paths" in only:
+            for line in path_cases.checks():
                 print(line, flush=True)
         if not only or "reduce" in only:
             for line in reduce_cases.report(folder):

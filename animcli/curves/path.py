@@ -237,6 +237,18 @@ def arc_table(coef: Array) -> ArcTable:
     return ArcTable(seg, u0, u1, s0, s1, d0, d1, length)
 
 
+def _packed(coef: Array, tab: ArcTable) -> Array:
+    """Per inverse interval ``(K, 17)``: its start ``s0``, the power-form coefficients of its
+    Hermite ``u(x)`` in ``x = s − s0``, and its segment's 12 polynomial coefficients."""
+    h = tab.s1 - tab.s0
+    safe = np.where(h > 0, h, 1.0)
+    du = tab.u1 - tab.u0
+    a0, a1 = tab.u0, tab.d0
+    a2 = np.where(h > 0, (3 * du / safe - 2 * tab.d0 - tab.d1) / safe, 0.0)
+    a3 = np.where(h > 0, (tab.d0 + tab.d1 - 2 * du / safe) / safe**2, 0.0)
+    return np.column_stack([tab.s0, a0, a1, a2, a3, coef[tab.seg].reshape(len(tab.seg), 12)])
+
+
 def _slopes(coef: Array, seg: Index, u0: Array, u1: Array, s0: Array, s1: Array) -> tuple[Array, Array]:
     """``du/ds`` at both ends of each interval (the chord's where the curve stops, at a cusp)."""
     chord = (u1 - u0) / np.maximum(s1 - s0, 1e-300)
@@ -325,6 +337,7 @@ class PathChannel:
         self.coef = np.concatenate([coef, np.zeros((len(coef), 4, 3 - self.dim))], axis=2)  # always 3D inside
         self.table = arc_table(self.coef)
         self.length = self.table.length
+        self._packed = np.ascontiguousarray(_packed(self.coef, self.table).T)  # (17, K): gathered per row
         self.times = timing.times
         self.extrapolate = timing.extrapolate
         self.modes = list(timing.modes)
@@ -360,8 +373,19 @@ class PathChannel:
 
     def at_distance(self, s: Any, order: int = 0) -> Array:
         """The curve (or its ``order``-th derivative per unit u) at arc-length positions ``s``: ``(M, 3)``."""
-        seg, u = self.locate(np.asarray(s, dtype=np.float64).reshape(-1))
-        return _poly(self.coef, seg, u, order)
+        s = np.asarray(s, dtype=np.float64).reshape(-1)
+        if order:
+            seg, u = self.locate(s)
+            return _poly(self.coef, seg, u, order)
+        s = np.mod(s, self.length) if self.closed else np.clip(s, 0.0, self.length)
+        k = np.clip(np.searchsorted(self.table.s0, s, side="right") - 1, 0, len(self.table.s0) - 1)
+        row = np.take(self._packed, k, axis=1)  # (17, M): the interval's inverse and its segment's polynomial
+        x = s - row[0]
+        u = row[1] + x * (row[2] + x * (row[3] + x * row[4]))
+        out = np.empty((3, len(s)))
+        for d in range(3):
+            out[d] = row[5 + d] + u * (row[8 + d] + u * (row[11 + d] + u * row[14 + d]))
+        return out.T
 
     def arc_length_of(self, seg: Index, u: Array) -> Array:
         """The exact arc length from the start to ``(seg, u)`` (quadrature from the table)."""
