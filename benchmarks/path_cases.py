@@ -66,10 +66,8 @@ def cases() -> list[Case]:
     path = _path()
     lut = LookupTable(path)
     t = np.sort(np.random.default_rng(1).uniform(0, 10, SAMPLES))
-    return [
-        Case("path, 100 points, 1e6 samples, eased", "three.js lookup table (200 divisions), numpy",
-             lambda: path.sample(t), lambda: lut.sample(t), 1.0)  # fmt: skip
-    ]
+    peer = "three.js lookup table (200 divisions), numpy"
+    return [Case("path, 100 points, 1e6 samples, eased", peer, lambda: path.sample(t), lambda: lut.sample(t), 1.0)]
 
 
 def checks() -> Iterator[str]:
@@ -119,5 +117,5 @@ def checks() -> Iterator[str]:
     path.sample(tt)
     per_ours = (time.perf_counter() - t0) / SAMPLES
     yield (f"path sampling against SciPy quad + brentq per sample (the same segment polynomials): "
-           f"{per_scipy * 1e6:.0f} us against ours {per_ours * 1e6:.3f} us: {per_scipy / per_ours:,.0f}x (target >= 50x); "
-           f"building the path's tables once: {build * 1e3:.0f} ms")  # fmt: skip
+           f"{per_scipy * 1e6:.0f} us against ours {per_ours * 1e6:.3f} us: {per_scipy / per_ours:,.0f}x "
+           f"(target >= 50x); building the path's tables once: {build * 1e3:.0f} ms")  # fmt: skip
