@@ -45,6 +45,7 @@ class Shape:
     radius: float = 0.0
     at: Array = field(default_factory=lambda: np.zeros(3))
     faces: str = "shaded"
+    fill: str | None = None  # ``#rrggbb`` inside a box, a circle or a closed polyline
 
 
 @dataclass

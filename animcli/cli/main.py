@@ -385,17 +385,23 @@ def plot(source: str, output: str, channels: str | None, rep: Representation, co
 
 @cli.command(epilog=f"Animation formats: {ANIMATIONS}.")
 @click.argument("clip", metavar="CLIP")
-@click.option("-o", "--output", required=True, metavar="OUT.gif|DIR/", help="A GIF, or a folder of PNG frames.")
+@click.option("-o", "--output", required=True, metavar="OUT.gif|.mp4|.webm|.html|DIR/",
+              help="A GIF, a video, an HTML player, or a folder of PNG frames (the format follows the suffix).")  # fmt: skip
 @click.option("--fps", type=float, help="Frames per second (default: render.fps, else the clip's fps).")
 @size_option("Frame size in pixels (default 480x480 or render.size).")
 @time_range_options("frame")
 @click.option("--camera", type=NumberList(2, "AZ,EL in degrees"), metavar="AZ,EL",
               help="3D camera azimuth and elevation in degrees (default -60,30).")  # fmt: skip
 @max_option("--max-frames", MAX_FRAMES, "Refuse animations longer than this.")
+@click.option("--quality", type=click.IntRange(0, 63), metavar="CRF",
+              help="Video quality as a CRF, lower is better (default 20 for .mp4, 32 for .webm).")  # fmt: skip
+@click.option("--time", "show_time", is_flag=True, help="Show the current time on every frame.")
+@click.option("--no-joints", is_flag=True, help="Hide the joint dots.")
 @animation_option
 @handles_errors
 def render(clip: str, output: str, fps: float | None, size: tuple[int, int] | None, start: float | None,
-           end: float | None, camera: list[float] | None, max_frames: int, animation: str | None) -> None:  # fmt: skip
+           end: float | None, camera: list[float] | None, max_frames: int, quality: int | None, show_time: bool,
+           no_joints: bool, animation: str | None) -> None:  # fmt: skip
     """Animate the clip's skeleton (or its rotation channels as boxes) to a GIF or PNG frames.
 
     \b
@@ -404,6 +410,9 @@ def render(clip: str, output: str, fps: float | None, size: tuple[int, int] | No
       animcli render arm.yaml -o frames/ --fps 24 --size 640x480
       animcli render robot.yaml -o robot.gif --camera 30,20
       animcli render tumble.yaml -o tumble.gif --start 0 --end 2
+      animcli render arm.yaml -o arm.mp4 --quality 18     # needs: pip install 'animcli[video]'
+      animcli render arm.yaml -o arm.webm --time
+      animcli render robot.yaml -o robot.html             # a player: scrub, step, orbit in 3D
 
     The view is fitted once to the whole motion, so the figure never leaves the frame. 3D
     skeletons use an orthographic camera (render.projection: perspective for perspective) with
@@ -415,6 +424,13 @@ def render(clip: str, output: str, fps: float | None, size: tuple[int, int] | No
     from ..timegrid import TimeGrid
 
     writer = writer_for(output, "animation")
+    if quality is not None and "quality" not in writer.options:
+        raise click.BadParameter(f"applies to {', '.join(w.suffixes[0] for w in writers('animation') if 'quality' in w.options)}"
+                                 f" output, not {writer.name}", param_hint="--quality")  # fmt: skip
+    if writer.name in ("mp4", "webm"):
+        from ..formats.video import require
+
+        require()  # the extra, named, before any work
     TimeGrid.check_flags(fps=fps, start=start, end=end)  # the same checks as interpolate's, before any work
     check_output_target(output, [clip])
     if writer.folder:
@@ -427,8 +443,10 @@ def render(clip: str, output: str, fps: float | None, size: tuple[int, int] | No
         warn(note)
     grid = TimeGrid.for_clip(loaded.start, loaded.end, rate, start=start, end=end, max_samples=max_frames,
                              noun="frames")  # fmt: skip
-    settings = Settings.from_clip(loaded, size=size, camera=tuple(camera) if camera else None)
-    writer.write(build_scene(loaded, grid.all(), settings), output, rate, progress_bar())
+    settings = Settings.from_clip(loaded, size=size, camera=tuple(camera) if camera else None,
+                                  show_time=show_time or None, joints=False if no_joints else None)  # fmt: skip
+    extra = {"quality": quality} if quality is not None else {}
+    writer.write(build_scene(loaded, grid.all(), settings), output, rate, progress_bar(), **extra)
     click.echo(f"animcli: wrote {output} ({len(grid)} frames, {settings.size[0]}x{settings.size[1]})", err=True)
 
 

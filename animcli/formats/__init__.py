@@ -59,6 +59,7 @@ class Writer(NamedTuple):
     target: str
     folder: bool = False
     rate_rule: str = ""  # "module:function" (rate, from_flag) -> (playable rate, warning or None)
+    options: tuple[str, ...] = ()  # the writing options it takes (``quality``)
 
     def write(self, *args: Any, **kwargs: Any) -> Any:
         """Call the writer's function (imported on first use) with these arguments."""
@@ -109,6 +110,10 @@ WRITERS: dict[str, Writer] = {
                rate_rule="animcli.formats.gif:playable_rate"),
         Writer("png", ("/",), "animation", "a folder of frame_00000.png, ...", "animcli.formats.png_frames:write",
                folder=True),
+        Writer("mp4", (".mp4",), "animation", "H.264 video (needs animcli[video])", "animcli.formats.video:write",
+               options=("quality",)),
+        Writer("webm", (".webm",), "animation", "VP9 video (needs animcli[video])", "animcli.formats.video:write",
+               options=("quality",)),
     )
 }  # fmt: skip
 

@@ -25,6 +25,11 @@ def palette_for(scene: Scene) -> NDArray[np.uint8]:
     """Up to 256 RGB colours: each drawn colour blended with the background in even steps."""
     bg = np.array(hex_rgb(scene.background), dtype=float)
     base = {hex_rgb(it.color) for it in scene.items} | {hex_rgb(it.outline) for it in scene.items if it.outline}
+    base |= {hex_rgb(it.fill) for it in scene.items if it.fill}
+    if scene.show_time:
+        from ..output.scene import label_color
+
+        base.add(hex_rgb(label_color(scene.background)))
     base |= {hex_rgb(TRAIL_COLOR)}
     base.discard(tuple(int(c) for c in bg))  # type: ignore[arg-type]
     levels = max(2, min(32, 255 // max(1, len(base))))

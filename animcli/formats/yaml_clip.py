@@ -175,12 +175,16 @@ def _joint(j: Joint, dim: int) -> list[str]:
     lines.append(f"scale: {_bound(j.scale)}")
     shapes = []
     for s in j.shapes:
+        fill = f', fill: "{s.fill}"' if s.fill else ""
         if s.kind == "circle":
-            shapes.append(f"{{circle: {_num(s.radius)}" + (f", at: {_list(s.at[:dim])}}}" if np.any(s.at) else "}"))
+            shapes.append(f"{{circle: {_num(s.radius)}" + (f", at: {_list(s.at[:dim])}" if np.any(s.at) else "")
+                          + fill + "}")  # fmt: skip
         elif s.kind == "box":
-            shapes.append(f"{{box: {_list(s.size[:dim])}, at: {_list(s.at[:dim])}}}")
-        else:
+            shapes.append(f"{{box: {_list(s.size[:dim])}, at: {_list(s.at[:dim])}{fill}}}")
+        elif len(s.points) == 2 and not fill:
             shapes.append(f"{{line: {_list(s.points[:, :dim])}}}")
+        else:
+            shapes.append(f"{{polyline: {_list(s.points[:, :dim])}{fill}}}")
     if shapes:
         lines.append("draw: [" + ", ".join(shapes) + "]")
     lines.append(f'color: "{j.color}"')

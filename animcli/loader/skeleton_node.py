@@ -163,13 +163,24 @@ class _Reader:
             if isinstance(first, yaml.SequenceNode) and first.value and N.is_number(first.value[0]):
                 return [self.polyline(node, where)]
             return [s for i, item in enumerate(node.value) for s in self.shapes(item, f"{where}[{i}]")]
-        m = N.mapping(node, self.ctx, where, ("line", "box", "circle", "at", "faces"))
+        m = N.mapping(node, self.ctx, where, ("line", "polyline", "box", "circle", "at", "faces", "fill"))
         at = self.point(m["at"], f"{where}.at") if "at" in m else np.zeros(3)
-        kinds = [k for k in ("line", "box", "circle") if k in m]
+        kinds = [k for k in ("line", "polyline", "box", "circle") if k in m]
         if len(kinds) != 1:
-            raise self.ctx.error(node, where, "a shape is a polyline, {line: [[x, y], [x, y]]}, {box: [w, h]} "
-                                 "or {circle: r}")  # fmt: skip
+            raise self.ctx.error(node, where, "a shape is a polyline, {line: [[x, y], [x, y]]}, {polyline: [...]}, "
+                                 "{box: [w, h]} or {circle: r}")  # fmt: skip
         kind = kinds[0]
+        fill = color(m["fill"], self.ctx, f"{where}.fill") if "fill" in m else None
+        if kind == "polyline":
+            shape = self.polyline(m["polyline"], f"{where}.polyline")
+            if fill is not None and not np.array_equal(shape.points[0], shape.points[-1]):
+                raise self.ctx.error(m["fill"], f"{where}.fill", "only a closed polyline is filled: end it on its "
+                                     "first point")  # fmt: skip
+            shape.fill = fill
+            return [shape]
+        if kind == "line" and fill is not None:
+            raise self.ctx.error(m["fill"], f"{where}.fill", "a line is not filled; fill a box, a circle or a closed "
+                                 "polyline")  # fmt: skip
         if kind == "line":
             shape = self.polyline(m["line"], f"{where}.line")
             if len(shape.points) != 2:
@@ -184,11 +195,11 @@ class _Reader:
                 if "faces" in m
                 else "shaded"
             )
-            return [Shape("box", size=np.array(size + [0.0] * (3 - len(size))), at=at, faces=faces)]
+            return [Shape("box", size=np.array(size + [0.0] * (3 - len(size))), at=at, faces=faces, fill=fill)]
         r = N.number(m["circle"], self.ctx, f"{where}.circle")
         if r <= 0:
             raise self.ctx.error(m["circle"], f"{where}.circle", "a circle's radius must be positive")
-        return [Shape("circle", radius=r, at=at)]
+        return [Shape("circle", radius=r, at=at, fill=fill)]
 
 
 def parse_skeleton(node: yaml.Node, ctx: N.Ctx, channels: dict[str, Channel]) -> Skeleton:

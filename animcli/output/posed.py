@@ -46,6 +46,7 @@ class WorldItem:
     normal: Array | None = None
     text: str = ""
     role: str = "figure"
+    fill: str | None = None  # a circle's inside
 
 
 @dataclass
@@ -130,6 +131,9 @@ def _path_items(clip: Clip, skeleton: Skeleton, poses: list[Pose], frames: int) 
 
 
 def _shape_items(k: int, joint: Joint, shape: Shape, pose: Pose, dim: int) -> list[WorldItem]:
+    if shape.kind == "polyline" and shape.fill is not None:  # a closed outline, filled
+        pts = pose.apply(shape.points[:-1])
+        return [WorldItem("polygon", pts, shape.fill, k, outline=joint.color)]
     if shape.kind == "polyline":
         pts = pose.apply(shape.points)
         if dim == 2:
@@ -141,16 +145,18 @@ def _shape_items(k: int, joint: Joint, shape: Shape, pose: Pose, dim: int) -> li
         # a circle's radius scales with the transform's mean linear scale
         n = 3 if dim == 3 else 2
         linear = np.abs(np.linalg.det(pose.matrices()[:, :n, :n])) ** (1 / n)
-        return [WorldItem("circle", pts, joint.color, k, radius=shape.radius * linear)]
+        return [WorldItem("circle", pts, joint.color, k, radius=shape.radius * linear, fill=shape.fill)]
     w, h, d = shape.size / 2
     corners = pose.apply(shape.at + np.array([[x, y, z] for x in (-w, w) for y in (-h, h) for z in (-d, d)]))
+    if dim == 2 and shape.fill is not None:  # the z = -d/2 face, filled
+        return [WorldItem("polygon", corners[:, [0, 2, 6, 4]], shape.fill, k, outline=joint.color)]
     if dim == 2:  # the z = -d/2 face, as a closed outline
         return [WorldItem("line", corners[:, [0, 2, 6, 4, 0]], joint.color, k)]
     centre = corners.mean(axis=1)
     items = []
     for f, face in enumerate(BOX_FACES):
         poly = corners[:, list(face)]
-        color = FACE_COLORS[f] if shape.faces == "distinct" else _shade(joint.color, f)
+        color = FACE_COLORS[f] if shape.faces == "distinct" else _shade(shape.fill or joint.color, f)
         items.append(WorldItem("polygon", poly, color, k, outline=darker(color), normal=poly.mean(axis=1) - centre))
     return items
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 from collections.abc import Iterator
 
 from .posed import GRID_COLOR, hex_rgb
-from .scene import TRAIL_COLOR, Item, Scene
+from .scene import TRAIL_COLOR, Item, Scene, label_color
 
 SUPERSAMPLE = 3
 
@@ -30,6 +30,7 @@ def frames(scene: Scene) -> Iterator[object]:
     background = hex_rgb(scene.background)
     colors = {it.color: hex_rgb(it.color) for it in scene.items}
     outlines = {it.outline: hex_rgb(it.outline) for it in scene.items if it.outline}
+    outlines |= {it.fill: hex_rgb(it.fill) for it in scene.items if it.fill}
     order = scene.order
     for f in range(scene.frames):
         image = Image.new("RGB", big, background)
@@ -39,7 +40,15 @@ def frames(scene: Scene) -> Iterator[object]:
         sequence = order[f] if order is not None else range(len(scene.items))
         for k in sequence:
             _draw_item(draw, scene.items[k], f, ss, lw, colors, outlines, font, background)
+        if scene.show_time and scene.times is not None:
+            draw.text((8 * ss, 8 * ss), time_text(float(scene.times[f])), fill=label_color(scene.background), font=font,
+                      stroke_width=ss, stroke_fill=background)  # fmt: skip
         yield image.reduce(ss)  # the mean of each ss × ss block
+
+
+def time_text(t: float) -> str:
+    """The time overlay's text: ``t = 1.250 s``."""
+    return f"t = {t:.3f} s"
 
 
 def _draw_item(draw, item: Item, f: int, ss: int, lw: int, colors, outlines, font, background) -> None:  # type: ignore[no-untyped-def]
@@ -56,7 +65,8 @@ def _draw_item(draw, item: Item, f: int, ss: int, lw: int, colors, outlines, fon
         assert item.radius is not None
         r = float(item.radius[f]) * ss
         x, y = pts[0]
-        draw.ellipse((x - r, y - r, x + r, y + r), outline=color, width=lw)
+        draw.ellipse((x - r, y - r, x + r, y + r), outline=color, width=lw,
+                     fill=outlines[item.fill] if item.fill else None)  # fmt: skip
     elif item.kind == "dot":
         assert item.radius is not None
         r = float(item.radius[f]) * ss

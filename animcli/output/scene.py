@@ -35,6 +35,8 @@ class Settings:
     line_width: float = 3.0
     trail: str | None = None
     view: list[float] | None = None
+    show_time: bool = False  # --time: the current time over every frame
+    joints: bool = True  # --no-joints hides the joint dots
 
     @classmethod
     def from_clip(cls, clip: Clip, **overrides: Any) -> Settings:
@@ -60,6 +62,7 @@ class Item:
     outline: str | None = None
     visible: NDArray[np.bool_] | None = None
     text: str = ""
+    fill: str | None = None
 
 
 @dataclass
@@ -75,6 +78,8 @@ class Scene:
     order: NDArray[np.intp] | None = None  # (F, N) drawing order in 3D
     trail: Array | None = None  # (F, 2) pixel path of the trail joint
     project: Any = None  # world points (..., 3) -> pixels (..., 2)
+    times: Array | None = None  # (F,) the frames' times
+    show_time: bool = False
 
 
 class Camera:
@@ -140,7 +145,10 @@ def layout(figure: PosedFigure, settings: Settings) -> Scene:
         out[..., 1] = height / 2 - (s[..., 1] - mid[1]) * scale
         return out
 
-    scene = Scene(settings.size, frames, settings.background, settings.line_width, figure.dim)
+    scene = Scene(settings.size, frames, settings.background, settings.line_width, figure.dim,
+                  times=figure.times, show_time=settings.show_time)  # fmt: skip
+    if not settings.joints:
+        screen = [it for it in screen if it.kind != "dot"]
     for it in screen:
         it.points = to_pixels(it.points)
         if it.radius is not None:
@@ -184,7 +192,7 @@ def _on_screen(it: WorldItem, project: Any, frames: int, settings: Settings) -> 
         visible = project.facing(it.normal, centre) | (np.linalg.norm(it.normal, axis=-1) < 1e-12)
     radius = it.radius if it.kind == "circle" else np.full(frames, 1.0) if it.kind == "dot" else None
     color = label_color(settings.background) if it.role == "label" else it.color
-    return Item(it.kind, s, color, depth, radius, it.outline, visible, it.text)
+    return Item(it.kind, s, color, depth, radius, it.outline, visible, it.text, it.fill)
 
 
 def _extent(items: list[Item], settings: Settings, project: Any, dim: int) -> tuple[Array, Array]:
