@@ -49,6 +49,7 @@ def main() -> int:
             "paths": lambda: path_cases.cases(),
             "output": lambda: [output_cases.csv_case(rng, folder), output_cases.render_case(folder),
                                output_cases.startup_case(folder)],
+            "video": lambda: [output_cases.video_case(folder)],
         }  # fmt: skip
         for name, make in groups.items():
             if only and name not in only:

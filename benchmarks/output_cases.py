@@ -58,8 +58,35 @@ def render_case(folder: str) -> Case:
     return Case("render arm, 301 frames 256x256", "matplotlib FuncAnimation + PillowWriter", ours, theirs, 4.0)
 
 
-def matplotlib_gif(scene, path: str) -> None:  # type: ignore[no-untyped-def]
-    """The same figure drawn the usual way: one figure, artists updated per frame."""
+def video_case(folder: str) -> Case:
+    """MP4 of the arm: ours against matplotlib's FuncAnimation + FFMpegWriter on the same figure."""
+    from animcli.formats.video import write as write_video
+    from animcli.output.scene import Settings, build_scene
+
+    clip = animcli.load(ROOT / "examples" / "arm.yaml")
+    times = np.linspace(clip.start, clip.end, 301)
+    size = (480, 480)
+
+    def ours() -> None:
+        scene = build_scene(clip, times, Settings.from_clip(clip, size=size))
+        write_video(scene, os.path.join(folder, "ours.mp4"), 30.0)
+
+    scene = build_scene(clip, times, Settings.from_clip(clip, size=size))
+
+    def theirs() -> None:
+        import imageio_ffmpeg
+        import matplotlib
+
+        matplotlib.rcParams["animation.ffmpeg_path"] = imageio_ffmpeg.get_ffmpeg_exe()
+        matplotlib_gif(scene, os.path.join(folder, "mpl.mp4"), video=True)
+
+    return Case("render arm to MP4, 301 frames 480x480", "matplotlib FuncAnimation + FFMpegWriter", ours, theirs, 4.0,
+                repeats=3)  # fmt: skip
+
+
+def matplotlib_gif(scene, path: str, video: bool = False) -> None:  # type: ignore[no-untyped-def]
+    """The same figure drawn the usual way: one figure, artists updated per frame (a GIF, or with
+    ``video`` an H.264 MP4 through ffmpeg)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -101,7 +128,12 @@ def matplotlib_gif(scene, path: str) -> None:  # type: ignore[no-untyped-def]
         return [a for a in artists if a is not None]
 
     anim = FuncAnimation(fig, update, frames=scene.frames, blit=False)
-    anim.save(path, writer=PillowWriter(fps=30))
+    if video:
+        from matplotlib.animation import FFMpegWriter
+
+        anim.save(path, writer=FFMpegWriter(fps=30, codec="libx264", extra_args=["-pix_fmt", "yuv420p", "-crf", "20"]))
+    else:
+        anim.save(path, writer=PillowWriter(fps=30))
     plt.close(fig)
 
 

@@ -386,7 +386,7 @@ def plot(source: str, output: str, channels: str | None, rep: Representation, co
 @cli.command(epilog=f"Animation formats: {ANIMATIONS}.")
 @click.argument("clip", metavar="CLIP")
 @click.option("-o", "--output", required=True, metavar="OUT.gif|.mp4|.webm|.html|DIR/",
-              help="A GIF, a video, an HTML player, or a folder of PNG frames (the format follows the suffix).")  # fmt: skip
+              help="A GIF, a video, an HTML player or a folder of PNG frames, by the suffix.")  # fmt: skip
 @click.option("--fps", type=float, help="Frames per second (default: render.fps, else the clip's fps).")
 @size_option("Frame size in pixels (default 480x480 or render.size).")
 @time_range_options("frame")
@@ -425,8 +425,8 @@ def render(clip: str, output: str, fps: float | None, size: tuple[int, int] | No
 
     writer = writer_for(output, "animation")
     if quality is not None and "quality" not in writer.options:
-        raise click.BadParameter(f"applies to {', '.join(w.suffixes[0] for w in writers('animation') if 'quality' in w.options)}"
-                                 f" output, not {writer.name}", param_hint="--quality")  # fmt: skip
+        videos = ", ".join(w.suffixes[0] for w in writers("animation") if "quality" in w.options)
+        raise click.BadParameter(f"applies to {videos} output, not {writer.name}", param_hint="--quality")
     if writer.name in ("mp4", "webm"):
         from ..formats.video import require
 
@@ -445,7 +445,10 @@ def render(clip: str, output: str, fps: float | None, size: tuple[int, int] | No
                              noun="frames")  # fmt: skip
     settings = Settings.from_clip(loaded, size=size, camera=tuple(camera) if camera else None,
                                   show_time=show_time or None, joints=False if no_joints else None)  # fmt: skip
-    extra = {"quality": quality} if quality is not None else {}
+    extra: dict[str, object] = {"quality": quality} if quality is not None else {}
+    if "keys" in writer.options:
+        times = np.unique(np.concatenate([c.key_times for c in loaded.channels.values()]))
+        extra |= {"keys": times[(times >= grid.all()[0]) & (times <= grid.all()[-1])].tolist(), "title": loaded.name}
     writer.write(build_scene(loaded, grid.all(), settings), output, rate, progress_bar(), **extra)
     click.echo(f"animcli: wrote {output} ({len(grid)} frames, {settings.size[0]}x{settings.size[1]})", err=True)
 

@@ -114,6 +114,8 @@ WRITERS: dict[str, Writer] = {
                options=("quality",)),
         Writer("webm", (".webm",), "animation", "VP9 video (needs animcli[video])", "animcli.formats.video:write",
                options=("quality",)),
+        Writer("html", (".html", ".htm"), "animation", "a self-contained player page: play, scrub, step, orbit",
+               "animcli.formats.html_player:write", options=("keys", "title")),
     )
 }  # fmt: skip
 

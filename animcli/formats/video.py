@@ -1,8 +1,10 @@
 """Video writers: H.264 in MP4 and VP9 in WebM, through imageio-ffmpeg (``animcli[video]``).
 
-Frames are streamed to ffmpeg one at a time as they are drawn (memory stays flat in the number
-of frames), at the exact frame rate (passed as a rational), as ``yuv420p`` with even sizes (an
-odd width or height gets one more column or row of background). MP4 gets ``+faststart`` so it
+Frames are drawn at twice the size and box-filtered down (antialiasing; GIF and PNG frames use
+three times, but a codec smooths edges anyway) and streamed to ffmpeg one at a time as they are
+drawn (memory stays flat in the number of frames), at the exact frame rate (passed as a
+rational), as ``yuv420p`` with even sizes (an odd width or height gets one more column or row of
+background). MP4 gets ``+faststart`` so it
 plays while it downloads. The file is written beside the target under a temporary name and
 renamed when ffmpeg has finished, so a failed or interrupted render leaves nothing behind.
 """
@@ -24,8 +26,9 @@ from ..output.scene import Scene
 
 Progress = Callable[[int, int], None]
 EXTRA = "pip install 'animcli[video]'"
+VIDEO_SUPERSAMPLE = 2  # antialiasing: the codec smooths edges too, so 2x2 (GIF and PNG frames use 3x3)
 CODECS = {  # suffix: (codec, default CRF, extra ffmpeg output options)
-    ".mp4": ("libx264", 20, ["-movflags", "+faststart", "-preset", "medium"]),
+    ".mp4": ("libx264", 20, ["-movflags", "+faststart", "-preset", "veryfast"]),
     ".webm": ("libvpx-vp9", 32, ["-b:v", "0", "-row-mt", "1", "-deadline", "good", "-cpu-used", "4"]),
 }
 
@@ -66,7 +69,7 @@ def write(scene: Scene, path: str, fps: float, progress: Progress | None = None,
         writer.send(None)  # start ffmpeg
         padded = np.empty((even[1], even[0], 3), dtype=np.uint8)
         padded[:] = background
-        for k, frame in enumerate(frames(scene)):
+        for k, frame in enumerate(frames(scene, VIDEO_SUPERSAMPLE)):
             padded[:height, :width] = np.asarray(frame)
             writer.send(padded)
             if progress:

@@ -15,12 +15,13 @@ from .scene import TRAIL_COLOR, Item, Scene, label_color
 SUPERSAMPLE = 3
 
 
-def frames(scene: Scene) -> Iterator[object]:
-    """RGB ``PIL.Image`` frames, one per sample time."""
+def frames(scene: Scene, supersample: int = SUPERSAMPLE) -> Iterator[object]:
+    """RGB ``PIL.Image`` frames, one per sample time, drawn at ``supersample`` times the size and
+    box-filtered down (3 for GIF and PNG; video, which its codec smooths anyway, takes 2)."""
     from PIL import Image, ImageDraw, ImageFont
 
     width, height = scene.size
-    ss = SUPERSAMPLE
+    ss = supersample
     big = (width * ss, height * ss)
     lw = max(1, round(scene.line_width * ss))
     try:

@@ -80,6 +80,8 @@ class Scene:
     project: Any = None  # world points (..., 3) -> pixels (..., 2)
     times: Array | None = None  # (F,) the frames' times
     show_time: bool = False
+    world: PosedFigure | None = None  # stage 1's figure, for writers that project it themselves (HTML)
+    view: dict[str, Any] = field(default_factory=dict)  # how stage 2 projected and fitted it
 
 
 class Camera:
@@ -125,14 +127,16 @@ def layout(figure: PosedFigure, settings: Settings) -> Scene:
         radius = float(np.linalg.norm(hi - lo)) / 2 + 1e-9
         project = Camera(*settings.camera, settings.projection, 0.5 * (lo + hi), radius)
     screen = [_on_screen(it, project, frames, settings) for it in figure.items]
-    for it, world in zip(screen, figure.items, strict=True):
+    label_drop: dict[int, float] = {}  # figure item index -> screen units below the joint's origin
+    for i, (it, world) in enumerate(zip(screen, figure.items, strict=True)):
         if world.role == "label":
             # below everything the joint draws over the whole motion, so the shape never covers it;
             # drawn last (infinite depth) in a colour that stands out from the background
             own = [s.points for s, w in zip(screen, figure.items, strict=True)
                    if w.joint == world.joint and w.role == "figure" and w.kind != "dot"]  # fmt: skip
             it.points = it.points.copy()
-            it.points[..., 1] -= _extent_below(it.points, own)
+            label_drop[i] = _extent_below(it.points, own)
+            it.points[..., 1] -= label_drop[i]
     lo, hi = _extent(screen, settings, project, figure.dim)
     width, height = settings.size
     span = np.maximum(hi - lo, 1e-9)
@@ -146,7 +150,14 @@ def layout(figure: PosedFigure, settings: Settings) -> Scene:
         return out
 
     scene = Scene(settings.size, frames, settings.background, settings.line_width, figure.dim,
-                  times=figure.times, show_time=settings.show_time)  # fmt: skip
+                  times=figure.times, show_time=settings.show_time, world=figure)  # fmt: skip
+    camera = None
+    if isinstance(project, Camera):
+        camera = {"az": settings.camera[0], "el": settings.camera[1], "perspective": project.perspective,
+                  "centre": project.centre.tolist(), "distance": project.distance}  # fmt: skip
+    scene.view = {"mid": mid.tolist(), "scale": float(scale), "camera": camera, "joints": settings.joints,
+                  "trail": figure.joint_names.index(settings.trail) if settings.trail else -1,
+                  "label_drop": label_drop}  # fmt: skip
     if not settings.joints:
         screen = [it for it in screen if it.kind != "dot"]
     for it in screen:
