@@ -87,8 +87,15 @@ def test_every_animation_writer_is_listed_and_chosen_by_its_output(name, tmp_pat
     r = invoke("render", "-", "-o", target, "--size", "32x32", "--fps", "2", input=CLIP)
     assert r.exit_code == 0, r.output
     first = sorted(Path(out).iterdir())[0] if writer.folder else out
-    with Image.open(first) as im:
-        assert im.size == (32, 32)
+    if name in ("mp4", "webm"):
+        import imageio
+
+        assert imageio.get_reader(first).get_meta_data()["size"] == (32, 32)
+    elif name == "html":
+        assert 'width="32" height="32"' in Path(first).read_text()
+    else:
+        with Image.open(first) as im:
+            assert im.size == (32, 32)
 
 
 def clip_for_mode(name: str) -> str:
