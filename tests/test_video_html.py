@@ -215,6 +215,26 @@ def test_the_3d_player_draws_what_the_png_frame_shows(tmp_path: Path) -> None:
 
 
 @needs_browser
+def test_dragging_orbits_the_3d_camera_and_no_joints_hides_the_dots(tmp_path: Path) -> None:
+    import imageio.v3 as iio
+
+    page = tmp_path / "robot.html"
+    _render(str(ROBOT), "-o", str(page))
+    still = iio.imread(browser.screenshot(page, "", tmp_path / "still.png", (480, 480)))
+    drag = ('const c=document.getElementById("stage");'
+            'c.dispatchEvent(new PointerEvent("pointerdown",{clientX:100,clientY:100,pointerId:1}));'
+            'c.dispatchEvent(new PointerEvent("pointermove",{clientX:220,clientY:130,pointerId:1}));'
+            'c.dispatchEvent(new PointerEvent("pointerup",{clientX:220,clientY:130,pointerId:1}));')  # fmt: skip
+    turned = iio.imread(browser.screenshot(page, drag, tmp_path / "turned.png", (480, 480)))
+    assert (np.abs(still.astype(int) - turned.astype(int)).max(axis=-1) > 80).mean() > 0.01
+    arm = tmp_path / "arm.html"
+    _render(str(ARM), "-o", str(arm), "--no-joints")
+    image = iio.imread(browser.screenshot(arm, "", tmp_path / "bare.png", (480, 480)))
+    _, dots = _joints(ARM)
+    assert all(_dot_at(image, xy[0], color, 2) is None for xy, color in dots)
+
+
+@needs_browser
 def test_playing_one_second_advances_about_fps_frames(tmp_path: Path) -> None:
     page = tmp_path / "arm.html"
     _render(str(ARM), "-o", str(page))

@@ -52,6 +52,8 @@ def payload(scene: Scene, fps: float, keys: list[float]) -> dict[str, Any]:
     items = []
     group, last_joint, faces = -1, None, 0
     for i, it in enumerate(fig.items):
+        if it.kind == "dot" and not scene.view.get("joints", True):  # --no-joints
+            continue
         entry: dict[str, Any] = {"k": it.kind, "c": it.color, "p": _encode(it.points, lo, quantum, dim)}
         if it.role == "label":
             entry["c"] = label_color(scene.background)
