@@ -134,7 +134,9 @@ def _overshoot(clip: Clip, name: str) -> list[ClipWarning]:
                     f"{label} overshoots its keys' range [{lo[d]:g}, {hi[d]:g}]: reaches "
                     f"{v[j, d]:.6g} at t={t[j]:.6g}{hint}",
                     clip.source,
+                    *clip.marks.get(name, (None, None)),
                     where=f"channels.{name}",
+                    code="overshoot",
                 )
             )
     return out
@@ -151,7 +153,8 @@ def _rotation_warnings(clip: Clip, name: str) -> list[ClipWarning]:
         out.append(ClipWarning(f"quaternion key {i1} has the opposite sign of key {i0} (dot < 0); "
                                    + ("it is flipped to take the short way" if info.shortest else
                                       "with 'shortest: false' this turns the long way"),
-                               clip.source, where=f"channels.{name}.keys[{i1}]"))  # fmt: skip
+                               clip.source, *clip.marks.get(name, (None, None)), where=f"channels.{name}.keys[{i1}]",
+                               code="sign-flip"))  # fmt: skip
     if info.euler_keyed:
         ch = clip.channels[name]
         singular = (0.0, np.pi) if info.order[0].lower() == info.order[2].lower() else (-np.pi / 2, np.pi / 2)
@@ -164,9 +167,11 @@ def _rotation_warnings(clip: Clip, name: str) -> list[ClipWarning]:
             j = int(np.argmax(lock))
             out.append(ClipWarning(f"passes through gimbal lock of {info.order} at t={t[j]:.6g} (the middle angle "
                                    "is singular; Euler output sets the third angle to 0)", clip.source,
-                                   where=f"channels.{name}"))  # fmt: skip
+                                   *clip.marks.get(name, (None, None)), where=f"channels.{name}",
+                                   code="gimbal-lock"))  # fmt: skip
         elif np.any(dist < NEAR_LOCK):
             j = int(np.argmin(dist))
             out.append(ClipWarning(f"comes within {np.rad2deg(dist[j]):.3g} degrees of gimbal lock of {info.order} "
-                                   f"at t={t[j]:.6g}", clip.source, where=f"channels.{name}"))  # fmt: skip
+                                   f"at t={t[j]:.6g}", clip.source, *clip.marks.get(name, (None, None)),
+                                   where=f"channels.{name}", code="near-gimbal-lock"))  # fmt: skip
     return out

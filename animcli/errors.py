@@ -63,6 +63,7 @@ class ClipWarning(NamedTuple):
     line: int | None = None
     col: int | None = None
     where: str = ""
+    code: str = "warning"  # what kind of surprise, for machines (``check --format json``)
 
     def __str__(self) -> str:
         return str(ClipError(self.message, file=self.file, line=self.line, col=self.col, where=self.where))

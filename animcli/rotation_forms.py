@@ -145,6 +145,9 @@ ROTATION_FORM_TABLE: dict[str, RotationForm] = _table(
 FORM_NAMES = tuple(f"{n}:ORDER" if f.ordered else n for n, f in ROTATION_FORM_TABLE.items())
 
 
+FORM_ALIASES = {"quat-xyzw": "xyzw", "quat-wxyz": "quat"}  # the names robotics and graphics users type
+
+
 class Representation(NamedTuple):
     """A rotation form with its Euler order, as ``--rotations`` and ``convert`` name it:
     ``quat``, ``xyzw``, ``matrix``, ``rotvec``, ``axis-angle``, ``euler:ORDER`` or ``rpy``."""
@@ -156,6 +159,7 @@ class Representation(NamedTuple):
     def parse(cls, text: str) -> Representation:
         """The representation named ``text``; ``ValueError`` (listing the valid names) else."""
         kind, _, order = text.partition(":")
+        kind = FORM_ALIASES.get(kind, kind)
         form = ROTATION_FORM_TABLE.get(kind)
         if form is not None and form.ordered:
             rot.check_euler_order(order or "ZYX")

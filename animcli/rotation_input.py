@@ -17,7 +17,8 @@ from numpy.typing import NDArray
 from . import rotations as rot
 
 Array = NDArray[np.float64]
-QUAT_TOLERANCE = 1e-6  # |length - 1| beyond this is renormalised with a warning
+QUAT_TOLERANCE = 1e-3  # |length - 1| beyond this is renormalised with a warning (glTF-Validator's order);
+# four-digit quaternions like 0.7071 0 0 0.7071 are normalised silently
 MATRIX_TOLERANCE = 1e-6  # |RᵀR - I| beyond this is projected onto the nearest rotation, with a warning
 MATRIX_FAR = 0.1  # |RᵀR - I| beyond this is no rotation at all: refused
 

@@ -185,7 +185,7 @@ def test_orientation_only_clip_renders_boxes(tmp_path):
 
 
 def test_render_errors(tmp_path):
-    r = animcli_process("render", str(EXAMPLES / "arm.yaml"), "-o", str(tmp_path / "a.mp4"))
+    r = animcli_process("render", str(EXAMPLES / "arm.yaml"), "-o", str(tmp_path / "a.avi"))
     assert r.returncode == 2 and ".gif" in r.stderr
     p = tmp_path / "flat.yaml"
     p.write_text("channels: {x: {keys: [[0, 0], [1, 1]]}}")

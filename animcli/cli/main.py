@@ -17,6 +17,7 @@ from ..rotation_forms import FORM_NAMES, ROTATION_FORM_TABLE, Representation
 from .common import (
     animation_option,
     check_output_target,
+    error_line,
     handles_errors,
     pick_channels,
     progress_bar,
@@ -48,9 +49,11 @@ MODES = (_listing(f"Scalar modes: {', '.join(SCALAR_MODE_TABLE)}.") + "\n\n"
 
 
 @click.group(context_settings={"help_option_names": ["-h", "--help"], "max_content_width": 100},
-             epilog=f"CLIP is any readable source: {READABLE}; '-' reads standard input.")  # fmt: skip
+             epilog=f"CLIP is any readable source: {READABLE}; '-' reads standard input.",
+             invoke_without_command=True)  # fmt: skip
 @click.version_option(__version__, prog_name="animcli")
-def cli() -> None:
+@click.pass_context
+def cli(ctx: click.Context) -> None:
     """Keyframes in, motion out.
 
     \b
@@ -65,6 +68,14 @@ def cli() -> None:
 
     Run 'animcli COMMAND --help' for each command's options and examples.
     """
+    if ctx.invoked_subcommand is None:  # bare `animcli`: a short usage, not the whole help
+        assert isinstance(ctx.command, click.Group)
+        lines = ["Usage: animcli COMMAND [ARGS]...   (animcli --help, animcli COMMAND --help)", "", "Commands:"]
+        for name in ctx.command.list_commands(ctx):
+            cmd = ctx.command.get_command(ctx, name)
+            lines.append(f"  {name:<12} {cmd.get_short_help_str(70) if cmd else ''}")
+        click.echo("\n".join(lines), err=True)
+        ctx.exit(2)
 
 
 @cli.command(epilog=f"Table formats (from --format, else the -o suffix, else csv): {TABLE_HELP}.\n\n"
@@ -126,29 +137,64 @@ def interpolate(clip: str, output: str | None, fps: float | None, step: float | 
 
 
 @cli.command()
-@click.argument("clip", metavar="CLIP")
+@click.argument("clips", nargs=-1, required=True, metavar="CLIP...")
+@click.option("--strict", is_flag=True, help="Warnings fail too (exit 1), as errors do.")
+@click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text", show_default=True,
+              help="json: a line per diagnostic (file, line, col, where, level, code, message).")  # fmt: skip
+@click.option("-q", "--quiet", is_flag=True, help="No summary; only errors and warnings.")
 @animation_option
 @handles_errors
-def check(clip: str, animation: str | None) -> None:
-    """Validate a clip; print a summary and warnings. Exit 0 if it is usable, 1 if not.
+def check(clips: tuple[str, ...], strict: bool, fmt: str, quiet: bool, animation: str | None) -> None:
+    """Validate clips; print a summary and warnings. Exit 0 if all are usable, 1 if any is not.
 
     \b
     Examples:
       animcli check arm.yaml
       cat arm.yaml | animcli check -
+      animcli check clips/*.yaml --strict                  # CI: warnings fail too
+      animcli check clips/*.yaml --format json > diagnostics.jsonl
       animcli check character.glb --animation Walk    # lists every animation of a glTF file
 
-    Warnings: cubic channels that overshoot their keys (pchip does not), keys that were
-    renormalised or projected, Euler-keyed orientations passing through gimbal lock, keys
-    more than 180 degrees apart with 'shortest: false', sign flips between quaternion keys.
+    Every file is checked, past a bad one. Warnings: cubic channels that overshoot their keys
+    (pchip does not), keys that were renormalised or projected, Euler-keyed orientations passing
+    through gimbal lock, keys more than 180 degrees apart with 'shortest: false', sign flips
+    between quaternion keys, hermite keys without slopes, paths whose frame is undefined.
     """
-    from ..checks import clip_warnings, summary
+    import json
 
-    loaded = read_clip(clip, animation)
-    for line in summary(loaded):
-        click.echo(line)
-    for w in clip_warnings(loaded):
-        warn(w)
+    from ..checks import clip_warnings, summary
+    from ..errors import AnimcliError
+
+    failed = False
+    for path in clips:
+        try:
+            loaded = read_clip(path, animation)
+        except AnimcliError as exc:
+            failed = True
+            if fmt == "json":
+                click.echo(json.dumps(_diagnostic(exc, "error", "error")))
+            else:
+                error_line(str(exc))
+            continue
+        if fmt == "text" and not quiet:
+            for line in summary(loaded):
+                click.echo(line)
+        found = clip_warnings(loaded)
+        failed |= strict and bool(found)
+        for w in found:
+            if fmt == "json":
+                click.echo(json.dumps(_diagnostic(w, "warning", w.code)))
+            else:
+                warn(w)
+    if failed:
+        sys.exit(1)
+
+
+def _diagnostic(item: object, level: str, code: str) -> dict[str, object]:
+    """One line of ``check --format json``."""
+    return {"file": getattr(item, "file", None), "line": getattr(item, "line", None), "col": getattr(item, "col", None),
+            "where": getattr(item, "where", "") or "", "level": level, "code": code,
+            "message": getattr(item, "message", str(item))}  # fmt: skip
 
 
 @cli.command()
@@ -453,6 +499,58 @@ def render(clip: str, output: str, fps: float | None, size: tuple[int, int] | No
     click.echo(f"animcli: wrote {output} ({len(grid)} frames, {settings.size[0]}x{settings.size[1]})", err=True)
 
 
+LISTS = ("modes", "easings", "orders", "forms", "formats")
+
+
+def list_entries(what: str) -> list[dict[str, str]]:
+    """The names (with a one-line description) that ``animcli list WHAT`` prints, read from the
+    mode, form and format tables."""
+    from .. import rotations as rot
+    from ..curves.scalar_modes import EASES
+
+    if what == "modes":
+        scalar = [{"name": n, "kind": "scalar", "help": m.help} for n, m in SCALAR_MODE_TABLE.items()
+                  if n not in EASES or n == "cubic-bezier"]  # fmt: skip
+        return scalar + [{"name": n, "kind": "rotation", "help": m.help} for n, m in ROTATION_MODE_TABLE.items()]
+    if what == "easings":
+        return [{"name": n, "kind": "easing", "help": SCALAR_MODE_TABLE[n].help} for n in EASES]
+    if what == "orders":
+        return [{"name": o, "kind": "intrinsic" if o.isupper() else "extrinsic",
+                 "help": ("rotating axes" if o.isupper() else "fixed axes") + f", {o[0]} then {o[1]} then {o[2]}"}
+                for o in rot.EULER_ORDERS]  # fmt: skip
+    if what == "forms":
+        return [{"name": n, "kind": "rotation form", "help": f.help} for n, f in ROTATION_FORM_TABLE.items()]
+    return ([{"name": r.name, "kind": "reader", "help": f"{', '.join(r.suffixes)}: {r.help}"} for r in READERS.values()]
+            + [{"name": w.name, "kind": f"{w.kind} writer", "help": f"{'DIR/' if w.folder else ', '.join(w.suffixes)}: "
+                f"{w.help}"} for w in writers("table") + writers("animation")])  # fmt: skip
+
+
+@cli.command("list")
+@click.argument("what", type=click.Choice(LISTS))
+@click.option("--json", "as_json", is_flag=True, help="One JSON array of {name, kind, help}.")
+def list_(what: str, as_json: bool) -> None:
+    """List the names animcli knows, each with one line about it.
+
+    \b
+    Examples:
+      animcli list modes
+      animcli list easings
+      animcli list orders --json
+      animcli list forms
+      animcli list formats
+    """
+    entries = list_entries(what)
+    if as_json:
+        import json
+
+        click.echo(json.dumps(entries, indent=1))
+        return
+    width = max(len(e["name"]) for e in entries)
+    for e in entries:
+        kind = f"[{e['kind']}] " if what in ("modes", "formats") else ""
+        click.echo(f"{e['name']:<{width}}  {kind}{e['help']}")
+
+
 def main(argv: list[str] | None = None) -> None:
     """Entry point: errors become one line on stderr; exit 0, 1 (bad input, failed work) or 2 (usage)."""
     args = sys.argv[1:] if argv is None else argv
@@ -464,7 +562,9 @@ def main(argv: list[str] | None = None) -> None:
         warnings.simplefilter("ignore")
         np.seterr(all="ignore")
     try:
-        cli.main(args=args, prog_name="animcli", standalone_mode=False)
+        code = cli.main(args=args, prog_name="animcli", standalone_mode=False)
+        if isinstance(code, int) and code:  # ctx.exit(code) returns here without standalone mode
+            sys.exit(code)
     except click.exceptions.UsageError as exc:
         hint = f" (see 'animcli {exc.ctx.info_name} --help')" if exc.ctx is not None and exc.ctx.parent else ""
         if exc.ctx is not None and exc.ctx.parent is None:

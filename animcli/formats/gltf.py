@@ -339,5 +339,5 @@ def unit_keys(q: Array, name: str, source: str, where: str) -> tuple[Array, Clip
     note = None
     if worst > UNIT_TOLERANCE:
         note = ClipWarning(f"{name}: rotation keys up to {worst:.3g} from unit length, renormalised", source,
-                           where=where)  # fmt: skip
+                           where=where, code="renormalised")  # fmt: skip
     return q / length[:, None], note

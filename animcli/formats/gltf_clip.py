@@ -52,7 +52,7 @@ def clip_of(doc: Document, a: int) -> Clip:
         bound[(node, path)] = name
     if skipped:
         warnings.append(ClipWarning(f"skipped channels that target no node transform: {', '.join(skipped)}",
-                                    doc.source))  # fmt: skip
+                                    doc.source, code="skipped-channels"))  # fmt: skip
     if not curves:
         raise doc.error(f"animations[{a}]", "no channel of this animation animates a node's transform or weights")
     end = max(float(ch.times[-1]) for ch in curves.values())

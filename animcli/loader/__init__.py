@@ -84,12 +84,14 @@ def _loads(raw: str | bytes, source: str) -> Clip:
         raise ctx.error(top["channels"], "channels", "no channels")
     warnings: list[ClipWarning] = []
     parsed: dict[str, ParsedChannel] = {}
+    marks: dict[str, tuple[int, int]] = {}
     for cname, cnode in chan_nodes.items():
         N.check_name(top["channels"], cname, ctx, f"channels.{cname}", "channel")
         if cname == "t":
             raise ctx.error(N.key_node(top["channels"], cname), "channels.t", "'t' is the name of the time column "
                             "in every table; give the channel another name")  # fmt: skip
         parsed[cname] = parse_channel(cname, cnode, ctx, scale, warnings)
+        marks[cname] = (cnode.start_mark.line + 1, cnode.start_mark.column + 1)
     first = min(float(p.channel.key_times[0]) for p in parsed.values())
     last = max(float(p.channel.key_times[-1]) for p in parsed.values())
     start = N.number(top["start"], ctx, "start") if "start" in top else first
@@ -121,6 +123,7 @@ def _loads(raw: str | bytes, source: str) -> Clip:
         skeleton=skeleton,
         render=render,
         rotation_info={k: p.rotation for k, p in parsed.items() if p.rotation is not None},
+        marks=marks,
     )
     return clip
 

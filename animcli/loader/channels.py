@@ -188,7 +188,7 @@ def _rotation_from_arrays(
         clean[i] = row
         if note:
             node = keys.field_node(field, i)
-            warnings.append(ClipWarning(note, ctx.file, *_mark(node), f"{where}.keys[{i}].{field}"))
+            warnings.append(ClipWarning(note, ctx.file, *_mark(node), f"{where}.keys[{i}].{field}", _note_code(note)))
     info = RotationInfo(channel_order, form.continuity == "euler", shortest)
     mask = np.array(form.angle_mask)
     numbers = np.where(mask, clean * angle_scale, clean) if mask.any() else clean
@@ -199,7 +199,7 @@ def _rotation_from_arrays(
         for i in (np.flatnonzero(np.einsum("ij,ij->i", qa[1:], qa[:-1]) < 0) + 1).tolist():
             warnings.append(ClipWarning(
                 "more than 180 degrees from the previous key; with 'shortest: false' it turns the long way",
-                ctx.file, *_mark(keys.key_node(i)), f"{where}.keys[{i}]"))  # fmt: skip
+                ctx.file, *_mark(keys.key_node(i)), f"{where}.keys[{i}]", "long-way"))  # fmt: skip
     euler_rows = written if form.ordered and order == channel_order else np.full((k, 3), np.nan)
     options = [{"bezier": channel_css}] * k if channel_css is not None else None
     curve = RotationChannel(keys.times, qa, interp, extrapolate, shortest, [channel_ease] * k, channel_order,
@@ -495,7 +495,7 @@ def _rotation_channel(
             if float(np.dot(qa[i - 1], qa[i])) < 0:
                 warnings.append(ClipWarning(
                     "more than 180 degrees from the previous key; with 'shortest: false' it turns the long way",
-                    ctx.file, *_mark(keys[i]), f"{where}.keys[{i}]"))  # fmt: skip
+                    ctx.file, *_mark(keys[i]), f"{where}.keys[{i}]", "long-way"))  # fmt: skip
     curve = RotationChannel(np.array(times), qa, modes, extrapolate, shortest, eases, order,
                             np.array(euler_rows) * angle_scale, options)  # fmt: skip
     written = np.array(euler_rows) if info.euler_keyed else None
@@ -524,6 +524,11 @@ def _rotation_settings(
     channel_ease = N.choice(m["ease"], ctx, f"{where}.ease", EASES, "easing") if "ease" in m else None
     channel_css = _css(m["bezier"], ctx, f"{where}.bezier") if "bezier" in m else None
     return interp, extrapolate, order, shortest, channel_ease, channel_css
+
+
+def _note_code(note: str) -> str:
+    """The code of an input rule's note: a quaternion renormalised or a matrix projected."""
+    return "projected" if "project" in note else "renormalised"
 
 
 def _mark(node: yaml.Node) -> tuple[int, int]:
@@ -582,7 +587,7 @@ def _orientation(
     except ValueError as exc:
         raise ctx.error(node, fw, str(exc)) from None
     if note:
-        warnings.append(ClipWarning(note, ctx.file, *_mark(node), fw))
+        warnings.append(ClipWarning(note, ctx.file, *_mark(node), fw, _note_code(note)))
     numbers = [x * scale if a else x for x, a in zip(clean, form.angle_mask, strict=True)]
     if form.continuity == "euler":
         info.euler_keyed = True

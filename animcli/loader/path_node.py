@@ -136,13 +136,14 @@ def _warn(path: PathChannel, m: dict[str, yaml.Node], ctx: N.Ctx, where: str, wa
         if closest < NEAR_UP:
             warnings.append(ClipWarning(f"the tangent passes within {closest:.3g} degrees of up at s={at:.6g} "
                                         "(distance along the path): the frame spins fast about it there; "
-                                        "orient: rmf does not", ctx.file, *mark, f"{where}.orient"))  # fmt: skip
+                                        "orient: rmf does not", ctx.file, *mark, f"{where}.orient",
+                                        "tangent-near-up"))  # fmt: skip
     if path.dim == 3 and path.orient == "frenet":
         straight = path.straight_fraction()
         if straight > 0:
             warnings.append(ClipWarning(f"the path is straight over {100 * straight:.3g}% of its length, where a "
                                         "Frenet frame is undefined: it is carried over from the last defined one",
-                                        ctx.file, *mark, f"{where}.orient"))  # fmt: skip
+                                        ctx.file, *mark, f"{where}.orient", "frenet-undefined"))  # fmt: skip
 
 
 def closest_to_up(path: PathChannel, count: int = 4001) -> tuple[float, float]:
