@@ -50,6 +50,12 @@ def clip_warnings(clip: Clip) -> list[ClipWarning]:
     return out
 
 
+def _located(clip: Clip, name: str) -> dict[str, int | None]:
+    """``line`` and ``col`` of channel ``name`` in its file (``None`` where unknown), for a warning."""
+    line, col = clip.marks.get(name, (None, None))
+    return {"line": line, "col": col}
+
+
 def path_summary(clip: Clip, name: str) -> list[str]:
     """A path's lines: its shape, length, timing, speed range, cusps and (3D frames) how near
     the tangent comes to ``up``."""
@@ -134,7 +140,7 @@ def _overshoot(clip: Clip, name: str) -> list[ClipWarning]:
                     f"{label} overshoots its keys' range [{lo[d]:g}, {hi[d]:g}]: reaches "
                     f"{v[j, d]:.6g} at t={t[j]:.6g}{hint}",
                     clip.source,
-                    *clip.marks.get(name, (None, None)),
+                    **_located(clip, name),
                     where=f"channels.{name}",
                     code="overshoot",
                 )
@@ -153,7 +159,7 @@ def _rotation_warnings(clip: Clip, name: str) -> list[ClipWarning]:
         out.append(ClipWarning(f"quaternion key {i1} has the opposite sign of key {i0} (dot < 0); "
                                    + ("it is flipped to take the short way" if info.shortest else
                                       "with 'shortest: false' this turns the long way"),
-                               clip.source, *clip.marks.get(name, (None, None)), where=f"channels.{name}.keys[{i1}]",
+                               clip.source, **_located(clip, name), where=f"channels.{name}.keys[{i1}]",
                                code="sign-flip"))  # fmt: skip
     if info.euler_keyed:
         ch = clip.channels[name]
@@ -167,11 +173,11 @@ def _rotation_warnings(clip: Clip, name: str) -> list[ClipWarning]:
             j = int(np.argmax(lock))
             out.append(ClipWarning(f"passes through gimbal lock of {info.order} at t={t[j]:.6g} (the middle angle "
                                    "is singular; Euler output sets the third angle to 0)", clip.source,
-                                   *clip.marks.get(name, (None, None)), where=f"channels.{name}",
+                                   **_located(clip, name), where=f"channels.{name}",
                                    code="gimbal-lock"))  # fmt: skip
         elif np.any(dist < NEAR_LOCK):
             j = int(np.argmin(dist))
             out.append(ClipWarning(f"comes within {np.rad2deg(dist[j]):.3g} degrees of gimbal lock of {info.order} "
-                                   f"at t={t[j]:.6g}", clip.source, *clip.marks.get(name, (None, None)),
+                                   f"at t={t[j]:.6g}", clip.source, **_located(clip, name),
                                    where=f"channels.{name}", code="near-gimbal-lock"))  # fmt: skip
     return out
