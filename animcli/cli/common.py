@@ -29,6 +29,25 @@ def warn(message: str | ClipWarning) -> None:
     click.echo(f"{PROG}: warning: {message}", err=True)
 
 
+def info(message: str) -> None:
+    """An ``animcli: ...`` line on standard error (what was written, per-channel reports),
+    unless the command was given ``--quiet``."""
+    ctx = click.get_current_context(silent=True)
+    if ctx is None or not ctx.meta.get("animcli.quiet"):
+        click.echo(f"{PROG}: {message}", err=True)
+
+
+def quiet_option(fn: F) -> F:
+    """``-q/--quiet``: no informational lines on standard error (warnings and errors stay)."""
+
+    def remember(ctx: click.Context, _param: click.Parameter, value: bool) -> bool:
+        ctx.meta["animcli.quiet"] = value
+        return value
+
+    return click.option("-q", "--quiet", is_flag=True, callback=remember, expose_value=False, is_eager=True,
+                        help="No informational lines on standard error (warnings and errors stay).")(fn)  # fmt: skip
+
+
 def debug_option(fn: F) -> F:
     """``--debug``: show the full traceback on errors (the one debug path, added by ``handles_errors``)."""
     return click.option("--debug", is_flag=True, help="Show the full traceback on errors.")(fn)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import sys
+from typing import Any
 
 import click
 import numpy as np
@@ -19,8 +20,10 @@ from .common import (
     check_output_target,
     error_line,
     handles_errors,
+    info,
     pick_channels,
     progress_bar,
+    quiet_option,
     read_clip,
     text_output,
     warn,
@@ -80,8 +83,9 @@ def cli(ctx: click.Context) -> None:
 
 @cli.command(epilog=f"Table formats (from --format, else the -o suffix, else csv): {TABLE_HELP}.\n\n"
              f"\b\nRotation forms (REP):\n{FORMS}")  # fmt: skip
-@click.argument("clip", metavar="CLIP")
-@click.option("-o", "--output", metavar="OUT", help="Write here (atomically) instead of standard output.")
+@click.argument("clips", nargs=-1, required=True, metavar="CLIP...")
+@click.option("-o", "--output", metavar="OUT",
+              help="Write here (atomically) instead of standard output; with several clips, a folder.")  # fmt: skip
 @click.option("--fps", type=float, help="Samples per second (default: the clip's fps).")
 @click.option("--step", type=float, metavar="DT", help="Seconds between samples.")
 @click.option("--samples", type=int, metavar="N", help="N evenly spaced samples, both ends included.")
@@ -96,12 +100,13 @@ def cli(ctx: click.Context) -> None:
 @click.option("--precision", type=click.IntRange(1, 17), metavar="DIGITS",
               help="Significant digits (default: shortest exact round trip).")  # fmt: skip
 @max_option("--max-samples", MAX_GRID, "Refuse --fps/--step grids longer than this (explicit --samples are trusted).")
+@quiet_option
 @animation_option
 @handles_errors
-def interpolate(clip: str, output: str | None, fps: float | None, step: float | None, samples: int | None,
-                times: list[float] | None, start: float | None, end: float | None, channels: str | None,
-                rep: Representation, joints: bool, no_channels: bool, derivative: bool, fmt: str | None,
-                precision: int | None, max_samples: int, animation: str | None) -> None:  # fmt: skip
+def interpolate(clips: tuple[str, ...], output: str | None, fps: float | None, step: float | None,
+                samples: int | None, times: list[float] | None, start: float | None, end: float | None,
+                channels: str | None, rep: Representation, joints: bool, no_channels: bool, derivative: bool,
+                fmt: str | None, precision: int | None, max_samples: int, animation: str | None) -> None:  # fmt: skip
     """Sample a clip's channels to CSV, TSV or JSON.
 
     \b
@@ -112,23 +117,60 @@ def interpolate(clip: str, output: str | None, fps: float | None, step: float | 
       animcli interpolate arm.yaml --rotations euler:ZYX --derivative --format json
       animcli interpolate take.bvh --joints --no-channels -o positions.csv
       cat arm.yaml | animcli interpolate - | python -c "import pandas, sys; print(pandas.read_csv(sys.stdin))"
+      animcli interpolate clips/*.yaml -o out/            # out/a.csv, out/b.csv, ...; past a bad file
 
     Columns: t, then per channel in file order: NAME (scalar), NAME.0 NAME.1 ... (vector),
     NAME.w NAME.x NAME.y NAME.z (rotation as quat; see --rotations for the others).
     """
+    import os
+
+    from ..errors import AnimcliError
     from ..formats import writer_for
-    from ..output.table import TableSpec
     from ..timegrid import TimeGrid
 
     TimeGrid.check_flags(fps=fps, step=step, samples=samples, times=times, start=start, end=end)
-    check_output_target(output, [clip])
-    writer = writer_for(output, "table", fmt)
     if no_channels and not joints:
         raise click.UsageError("--no-channels goes with --joints (there would be no columns)")
+    sampling = {"fps": fps, "step": step, "samples": samples, "times": times, "start": start, "end": end,
+                "max_samples": max_samples}  # fmt: skip
+    table = (channels, rep, joints, no_channels, derivative, precision, animation)
+    if len(clips) == 1 and not (output and output.endswith(("/", os.sep))):
+        check_output_target(output, list(clips))
+        _interpolate_one(clips[0], output, writer_for(output, "table", fmt), sampling, *table)
+        if output not in (None, "-"):
+            info(f"wrote {output}")
+        return
+    if output in (None, "-"):
+        raise click.UsageError("several clips need -o FOLDER/ (one table each, named after the clip)")
+    assert output is not None
+    os.makedirs(output, exist_ok=True)
+    writer = writer_for(None, "table", fmt)
+    failed = False
+    for clip in clips:
+        stem = "stdin" if clip == "-" else os.path.splitext(os.path.basename(clip))[0]
+        target = os.path.join(output, stem + writer.suffixes[0])
+        try:
+            check_output_target(target, [clip])
+            _interpolate_one(clip, target, writer, sampling, *table)
+        except AnimcliError as exc:
+            failed = True
+            error_line(str(exc))
+            continue
+        info(f"wrote {target}")
+    if failed:
+        sys.exit(1)
+
+
+def _interpolate_one(clip: str, output: str | None, writer: Any, sampling: dict[str, Any], channels: str | None,
+                     rep: Representation, joints: bool, no_channels: bool, derivative: bool, precision: int | None,
+                     animation: str | None) -> None:  # fmt: skip
+    """One clip's table into ``output`` (standard output for ``None``)."""
+    from ..output.table import TableSpec
+    from ..timegrid import TimeGrid
+
     loaded = read_clip(clip, animation)
     names = [] if no_channels else pick_channels(list(loaded.channels), channels)
-    grid = TimeGrid.for_clip(loaded.start, loaded.end, loaded.fps, fps=fps, step=step, samples=samples,
-                             times=times, start=start, end=end, max_samples=max_samples)  # fmt: skip
+    grid = TimeGrid.for_clip(loaded.start, loaded.end, loaded.fps, **sampling)
     spec = TableSpec(loaded, names, rep, derivative, joints)
     header = spec.header()
     rows = min(8192, max(256, 262_144 // len(header)))  # blocks of about the same size, however wide the table
@@ -141,10 +183,10 @@ def interpolate(clip: str, output: str | None, fps: float | None, step: float | 
 @click.option("--strict", is_flag=True, help="Warnings fail too (exit 1), as errors do.")
 @click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text", show_default=True,
               help="json: a line per diagnostic (file, line, col, where, level, code, message).")  # fmt: skip
-@click.option("-q", "--quiet", is_flag=True, help="No summary; only errors and warnings.")
+@quiet_option
 @animation_option
 @handles_errors
-def check(clips: tuple[str, ...], strict: bool, fmt: str, quiet: bool, animation: str | None) -> None:
+def check(clips: tuple[str, ...], strict: bool, fmt: str, animation: str | None) -> None:
     """Validate clips; print a summary and warnings. Exit 0 if all are usable, 1 if any is not.
 
     \b
@@ -176,7 +218,7 @@ def check(clips: tuple[str, ...], strict: bool, fmt: str, quiet: bool, animation
             else:
                 error_line(str(exc))
             continue
-        if fmt == "text" and not quiet:
+        if fmt == "text" and not click.get_current_context().meta.get("animcli.quiet"):  # -q: no summary
             for line in summary(loaded):
                 click.echo(line)
         found = clip_warnings(loaded)
@@ -211,6 +253,7 @@ def _diagnostic(item: object, level: str, code: str) -> dict[str, object]:
     "--fps", type=click.FloatRange(min=0, min_open=True), help="BVH: frames per second (default: the clip's)."
 )
 @animation_option
+@quiet_option
 @handles_errors
 def export(clip: str, output: str, max_error: float, max_angle: float, order: str, fps: float | None,
            animation: str | None) -> None:  # fmt: skip
@@ -242,8 +285,8 @@ def export(clip: str, output: str, max_error: float, max_angle: float, order: st
     with atomic_file(output, "wb") as fh:
         fh.write(data)
     for line in report:
-        click.echo(f"animcli: {line}", err=True)
-    click.echo(f"animcli: wrote {output} ({len(data):,} bytes)", err=True)
+        info(line)
+    info(f"wrote {output} ({len(data):,} bytes)")
 
 
 def _reinterpolate(clip: Clip, mode: str) -> None:
@@ -272,6 +315,7 @@ def _reinterpolate(clip: Clip, mode: str) -> None:
     default=None,
     help="Interpolate the imported keys by MODE instead (each channel kind that has it; e.g. euler).",
 )
+@quiet_option
 @handles_errors
 def import_(source: str, output: str | None, animation: str | None, bvh_offsets: str | None,
             interp: str | None) -> None:  # fmt: skip
@@ -315,6 +359,7 @@ def import_(source: str, output: str | None, animation: str | None, bvh_offsets:
 @click.option("--fps", type=click.FloatRange(min=0, min_open=True),
               help="The reference frame rate (default: the clip's fps).")  # fmt: skip
 @animation_option
+@quiet_option
 @handles_errors
 def reduce(clip: str, output: str | None, max_error: float, max_angle: float, interp: str, channels: str | None,
            fps: float | None, animation: str | None) -> None:  # fmt: skip
@@ -347,9 +392,9 @@ def reduce(clip: str, output: str | None, max_error: float, max_angle: float, in
     with text_output(output) as fh:
         fh.write(text)
     for r in reports:
-        click.echo(f"animcli: {r.line()}", err=True)
+        info(r.line())
     if output not in (None, "-"):
-        click.echo(f"animcli: wrote {output} ({len(reports)} channels reduced)", err=True)
+        info(f"wrote {output} ({len(reports)} channels reduced)")
 
 
 @cli.command(context_settings={"ignore_unknown_options": True}, epilog=f"\b\nForms:\n{FORMS}")
@@ -358,6 +403,7 @@ def reduce(clip: str, output: str | None, max_error: float, max_angle: float, in
 @click.argument("values", nargs=-1, type=float)
 @click.option("--radians", is_flag=True, help="Angles in radians (default degrees).")
 @click.option("--precision", type=click.IntRange(1, 17), metavar="DIGITS", help="Significant digits.")
+@quiet_option
 @handles_errors
 def convert(source: str, target: str, values: tuple[float, ...], radians: bool, precision: int | None) -> None:
     """Convert orientations between forms.
@@ -399,6 +445,7 @@ def convert(source: str, target: str, values: tuple[float, ...], radians: bool, 
 @click.option("--sphere", is_flag=True, help="Draw each rotation's path of R·x on the unit sphere.")
 @size_option("Picture size in pixels (default 1000 wide, 190 per panel).")
 @animation_option
+@quiet_option
 @handles_errors
 def plot(source: str, output: str, channels: str | None, rep: Representation, compare: str | None, velocity: bool,
          sphere: bool, size: tuple[int, int] | None, animation: str | None) -> None:  # fmt: skip
@@ -426,7 +473,7 @@ def plot(source: str, output: str, channels: str | None, rep: Representation, co
     for w in data.warnings:
         warn(w)
     draw(data, output, size)
-    click.echo(f"animcli: wrote {output}", err=True)
+    info(f"wrote {output}")
 
 
 @cli.command(epilog=f"Animation formats: {ANIMATIONS}.")
@@ -444,6 +491,7 @@ def plot(source: str, output: str, channels: str | None, rep: Representation, co
 @click.option("--time", "show_time", is_flag=True, help="Show the current time on every frame.")
 @click.option("--no-joints", is_flag=True, help="Hide the joint dots.")
 @animation_option
+@quiet_option
 @handles_errors
 def render(clip: str, output: str, fps: float | None, size: tuple[int, int] | None, start: float | None,
            end: float | None, camera: list[float] | None, max_frames: int, quality: int | None, show_time: bool,
@@ -496,7 +544,7 @@ def render(clip: str, output: str, fps: float | None, size: tuple[int, int] | No
         times = np.unique(np.concatenate([c.key_times for c in loaded.channels.values()]))
         extra |= {"keys": times[(times >= grid.all()[0]) & (times <= grid.all()[-1])].tolist(), "title": loaded.name}
     writer.write(build_scene(loaded, grid.all(), settings), output, rate, progress_bar(), **extra)
-    click.echo(f"animcli: wrote {output} ({len(grid)} frames, {settings.size[0]}x{settings.size[1]})", err=True)
+    info(f"wrote {output} ({len(grid)} frames, {settings.size[0]}x{settings.size[1]})")
 
 
 LISTS = ("modes", "easings", "orders", "forms", "formats")
@@ -528,6 +576,7 @@ def list_entries(what: str) -> list[dict[str, str]]:
 @cli.command("list")
 @click.argument("what", type=click.Choice(LISTS))
 @click.option("--json", "as_json", is_flag=True, help="One JSON array of {name, kind, help}.")
+@quiet_option
 def list_(what: str, as_json: bool) -> None:
     """List the names animcli knows, each with one line about it.
 
