@@ -47,6 +47,33 @@ def clip_warnings(clip: Clip) -> list[ClipWarning]:
             out += _rotation_warnings(clip, name)
         elif ch.kind != "path":
             out += _overshoot(clip, name)
+        out += _silent_surprises(clip, name)
+    return out
+
+
+def _silent_surprises(clip: Clip, name: str) -> list[ClipWarning]:
+    """Things that work but rarely mean what was written: hermite keys without slopes, Euler
+    angles beyond a whole turn in a clip whose angles are radians."""
+    ch = clip.channels[name]
+    out: list[ClipWarning] = []
+    curve = ch.curve
+    if isinstance(curve, (ScalarChannel, RotationChannel)) and "hermite" in ch.modes[:-1]:
+        sides = ("in", "out", "slope") if isinstance(curve, ScalarChannel) else ("in", "out")
+        opts = curve.options
+        bare = [i for i, m in enumerate(ch.modes[:-1])
+                if m == "hermite" and not any(s in opts[i] or s in opts[i + 1] for s in sides)]  # fmt: skip
+        if bare:
+            rule = "catmull-rom's slopes" if isinstance(curve, ScalarChannel) else "central-difference tangents"
+            out.append(ClipWarning(f"hermite segment(s) from key(s) {', '.join(map(str, bare[:5]))} have no slopes "
+                                   f"({', '.join(sides)}) on either key: they take {rule}",
+                                   clip.source, **_located(clip, name), where=f"channels.{name}",
+                                   code="hermite-no-slopes"))  # fmt: skip
+    angles = ch.written_angles
+    if clip.units == "radians" and angles is not None and np.any(np.abs(np.nan_to_num(angles)) > 2 * np.pi + 1e-9):
+        big = float(np.nanmax(np.abs(angles)))
+        out.append(ClipWarning(f"Euler angles up to {big:.6g} in a clip whose angles are radians (more than a whole "
+                               "turn): were they degrees? (units: degrees)", clip.source, **_located(clip, name),
+                               where=f"channels.{name}", code="radians-above-turn"))  # fmt: skip
     return out
 
 

@@ -69,6 +69,32 @@ class ClipWarning(NamedTuple):
         return str(ClipError(self.message, file=self.file, line=self.line, col=self.col, where=self.where))
 
 
+ALIASES = {  # names people type for the names animcli uses
+    "quaternion": "quat", "quaternions": "quat", "q": "quat", "wxyz": "quat", "euler_angles": "euler",
+    "eulers": "euler", "rotation_vector": "rotvec", "rot_vec": "rotvec", "exp": "rotvec", "expmap": "rotvec",
+    "rotation_matrix": "matrix", "mat": "matrix", "axis_angle": "axis", "value": "v", "time": "t",
+    "values": "v", "times": "t", "interpolation": "interp", "extrapolation": "extrapolate", "rot": "rotation",
+    "vec": "vector", "float": "scalar", "number": "scalar", "loop": "cycle", "repeat": "cycle",
+    "clamp": "constant", "hold": "constant", "mirror": "pingpong", "ping-pong": "pingpong", "bounce": "pingpong",
+}  # fmt: skip
+
+
+def unknown(word: str, choices: Iterable[str]) -> str:
+    """The tail of an "unknown value" message: the nearest valid name and what is valid (all of
+    them when few, else the nearest three)."""
+    import difflib
+
+    options = list(choices)
+    alias = ALIASES.get(word)
+    if alias is not None:
+        return f" (did you mean {alias!r}?)"
+    hint = suggestion(word, options)
+    if len(options) <= 12:
+        return f"{hint}; expected one of {', '.join(options)}"
+    near = difflib.get_close_matches(word, options, n=3, cutoff=0.0)
+    return f"{hint}; the nearest are {', '.join(near)} (animcli list shows them all)"
+
+
 def suggestion(word: str, choices: Iterable[str]) -> str:
     """`` (did you mean 'x'?)`` for the closest of ``choices``, or an empty string."""
     import difflib

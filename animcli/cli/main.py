@@ -344,6 +344,8 @@ def import_(source: str, output: str | None, animation: str | None, bvh_offsets:
         warn(w)
     with text_output(output) as fh:
         fh.write(dump(loaded))
+    if output not in (None, "-"):
+        info(f"wrote {output} ({len(loaded.channels)} channels)")
 
 
 @cli.command()

@@ -10,12 +10,15 @@ from __future__ import annotations
 import os
 from typing import Any
 
+import yaml
+
 from ..clip import Clip
 from ..errors import ClipError, ClipWarning
 from ..formats import MAX_BYTES
 from . import nodes as N
 from .channels import ParsedChannel, RotationInfo, parse_channel
 
+CHANNEL_LEVEL_FIELDS = ("interp", "keys", "extrapolate", "type", "order", "shortest", "ease", "points", "timing")
 TOP_FIELDS = ("animcli", "name", "fps", "units", "start", "end", "channels", "skeleton", "render")
 
 
@@ -90,6 +93,9 @@ def _loads(raw: str | bytes, source: str) -> Clip:
         if cname == "t":
             raise ctx.error(N.key_node(top["channels"], cname), "channels.t", "'t' is the name of the time column "
                             "in every table; give the channel another name")  # fmt: skip
+        if cname in CHANNEL_LEVEL_FIELDS and not isinstance(cnode, yaml.MappingNode):
+            raise ctx.error(cnode, f"channels.{cname}", f"{cname!r} is a channel's field, not a channel: indent it "
+                            "under the channel's name (channels: {name: {" + cname + ": ...}})")  # fmt: skip
         parsed[cname] = parse_channel(cname, cnode, ctx, scale, warnings)
         marks[cname] = (cnode.start_mark.line + 1, cnode.start_mark.column + 1)
     first = min(float(p.channel.key_times[0]) for p in parsed.values())

@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Any
 import yaml
 
 from ..clip import NAME_RE
-from ..errors import ClipError, suggestion
+from ..errors import ClipError, unknown
 
 if TYPE_CHECKING:
     from . import numeric_runs as R
@@ -112,6 +112,20 @@ def _compose_line(line: str) -> yaml.Node | None:
     return None
 
 
+def _syntax_hint(problem: str, text: str, line: int | None) -> str:
+    """A hint for YAML's messages that usually mean a tab or a slip in indentation."""
+    row = text.splitlines()[line - 1] if line and line <= len(text.splitlines()) else ""
+    if "\t" in row[: len(row) - len(row.lstrip())] or ("cannot start any token" in problem and "\t" in row):
+        return " (a tab: YAML indents with spaces only)"
+    if (
+        "mapping values are not allowed" in problem
+        or "did not find expected key" in problem
+        or "expected <block end>" in problem
+    ):
+        return " (check the indentation of this line against the one above)"
+    return ""
+
+
 def _compose_text(text: str, ctx: Ctx, tokens: dict[str, R.Block | R.Run] | None) -> yaml.Node | None:
     """The root node of ``text``; with ``tokens``, ``None`` when a placeholder is out of place."""
     try:
@@ -121,7 +135,8 @@ def _compose_text(text: str, ctx: Ctx, tokens: dict[str, R.Block | R.Run] | None
         problem = exc.problem or exc.context or "invalid YAML"
         line = mark.line + 1 if mark else None
         col = mark.column + 1 if mark else None
-        raise ClipError(f"YAML syntax: {problem}", file=ctx.file, line=line, col=col) from None
+        raise ClipError(f"YAML syntax: {problem}{_syntax_hint(problem, text, line)}", file=ctx.file, line=line,
+                        col=col) from None  # fmt: skip
     except yaml.reader.ReaderError as exc:
         line = text.count("\n", 0, exc.position) + 1
         col = exc.position - (text.rfind("\n", 0, exc.position) + 1) + 1
@@ -302,10 +317,25 @@ def mapping(node: yaml.Node, ctx: Ctx, where: str, allowed: tuple[str, ...] | No
         if name in out:
             raise ctx.error(k, join(where, name), f"duplicate key {name!r}")
         if allowed is not None and name not in allowed:
-            raise ctx.error(k, join(where, name), f"unknown key {name!r}{suggestion(name, allowed)}")
+            raise ctx.error(
+                k, join(where, name), f"unknown key {name!r}{unknown(name, allowed)}{_indent_hint(name, where)}"
+            )
         out[name] = v
         keys[name] = k
     return out
+
+
+def _indent_hint(name: str, where: str) -> str:
+    """A hint when an unknown key is probably an indentation slip: a channel or joint field at the
+    level above (``x:`` at the top, ``interp`` directly under ``channels``)."""
+    channel_fields = ("interp", "keys", "extrapolate", "type", "order", "shortest", "ease", "points", "timing")
+    if where == "" and name not in ("channels", "skeleton", "render"):
+        return f" (is {name!r} a channel? channels go indented under 'channels:'; check the indentation)"
+    if where in ("channels", "skeleton") and name in (*channel_fields, "translate", "rotate", "draw", "children"):
+        return (
+            f" ({name!r} belongs inside one {where[:-1] if where == 'channels' else 'joint'}: indent it under its name)"
+        )
+    return ""
 
 
 def key_node(node: yaml.Node, name: str) -> yaml.Node:
@@ -385,11 +415,26 @@ def text(node: yaml.Node, ctx: Ctx, where: str) -> str:
     raise ctx.error(node, where, f"expected text, found {describe(node)}")
 
 
+def cross_kind(value: str, options: tuple[str, ...]) -> str:
+    """A hint when a mode of the other channel kind is used (``slerp`` on a scalar channel)."""
+    from ..curves.rotation_modes import ROTATION_MODES
+    from ..curves.scalar_modes import SCALAR_MODES
+
+    if value in ROTATION_MODES and value not in options and "linear" in options:
+        return (f": {value!r} is a rotation mode: key orientations ({{t: 0, quat: [w, x, y, z]}}, euler, rotvec, "
+                "...) or set type: rotation")  # fmt: skip
+    if value in SCALAR_MODES and value not in options and "slerp" in options:
+        return (f": {value!r} is a scalar mode (for numbers); rotation modes are {', '.join(options)}, and a "
+                "rotation channel's ease: takes the easings")  # fmt: skip
+    return ""
+
+
 def choice(node: yaml.Node, ctx: Ctx, where: str, options: tuple[str, ...], what: str) -> str:
     """One of ``choices`` (``ClipError`` naming the nearest when not)."""
     value = text(node, ctx, where)
     if value not in options:
-        raise ctx.error(node, where, f"unknown {what} {value!r}{suggestion(value, options)}")
+        other = cross_kind(value, options)
+        raise ctx.error(node, where, f"unknown {what} {value!r}{other or unknown(value, options)}")
     return value
 
 
