@@ -56,7 +56,9 @@ def test_list_prints_every_name_from_the_tables(what: str) -> None:
 
 
 def test_bare_animcli_prints_a_short_usage_and_exits_2() -> None:
-    done = subprocess.run([sys.executable, "-c", "from animcli.cli import main; main()"], capture_output=True, text=True)
+    done = subprocess.run(
+        [sys.executable, "-c", "from animcli.cli import main; main()"], capture_output=True, text=True
+    )
     assert done.returncode == 2 and done.stdout == ""
     assert "Usage: animcli COMMAND" in done.stderr and "interpolate" in done.stderr and len(done.stderr) < 2000
 
