@@ -163,29 +163,62 @@ class Clip:
         dim = self.skeleton.dim
         return {j.name: p.origin()[:, :dim] for j, p in zip(self.skeleton.joints, poses, strict=True)}
 
-    def derivative(self, times: ArrayLike, names: list[str] | None = None) -> dict[str, Array]:
-        """Time derivatives: value units per second, or world angular velocity ``(M, 3)`` in
-        the clip's angle units per second for rotation channels."""
+    def derivative(self, times: ArrayLike, names: list[str] | None = None, angular: str = "world") -> dict[str, Array]:
+        """Time derivatives: value units per second, or angular velocity ``(M, 3)`` in the clip's
+        angle units per second for rotation channels, in the ``world`` frame or the ``body``'s own
+        (``R^T ω``)."""
         t = np.asarray(times, dtype=np.float64)
         out: dict[str, Array] = {}
         for name, ch in self.channels.items():
             if names is not None and name not in names:
                 continue
             if isinstance(ch.curve, RotationChannel):
-                out[name] = ch.curve.angular_velocity(t) / self.angle_scale
+                w = ch.curve.angular_velocity(t) / self.angle_scale
+                out[name] = _in_body(w, ch.curve.sample(t)) if angular == "body" else w
             elif ch.kind == "path":
-                out[name] = self._path_derivative(ch.curve, t)  # type: ignore[arg-type]
+                out[name] = self._path_derivative(ch.curve, t, angular)  # type: ignore[arg-type]
             else:
                 out[name] = ch.curve.sample(t, derivative=True)
         return out
 
-    def _path_derivative(self, path: PathChannel, t: Array) -> Array:
+    def second_derivative(self, times: ArrayLike, names: list[str] | None = None,
+                          angular: str = "world") -> dict[str, Array]:  # fmt: skip
+        """Second time derivatives, the rate of :meth:`derivative`'s values (value units per s²;
+        angular acceleration ``(M, 3)`` for rotations, in the frame ``angular`` names; a path's
+        acceleration and, with a frame, its angular acceleration), by a forward difference of the
+        analytic first derivative over 1e-6 s (so at a key, the segment leaving it; backward at and
+        after the last key)."""
+        t = np.asarray(times, dtype=np.float64).reshape(-1)
+        h = 1e-6 * np.maximum(1.0, np.abs(t))
+        now, later = self.derivative(t, names, angular), self.derivative(t + h, names, angular)
+        earlier = self.derivative(t - h, names, angular)
+        out = {}
+        for name in now:
+            ch = self.channels[name]
+            back = (t >= ch.key_times[-1])[:, None]
+            a = np.where(back, earlier[name].reshape(len(t), -1), now[name].reshape(len(t), -1))
+            b = np.where(back, now[name].reshape(len(t), -1), later[name].reshape(len(t), -1))
+            if ch.kind == "path":  # velocity and angular velocity only (not s and speed)
+                keep = ch.dim + (3 if getattr(ch.curve, "orient", "none") != "none" else 0)
+                a, b = a[:, :keep], b[:, :keep]
+            out[name] = ((b - a) / h[:, None]).reshape(now[name].shape if ch.kind == "scalar" else (len(t), -1))
+        return out
+
+    def _path_derivative(self, path: PathChannel, t: Array, angular: str = "world") -> Array:
         """A path's derivative columns ``(M, C)``: velocity, the frame's angular velocity (file
         angle units per second, when it has a frame), the distance along it and the speed."""
         t = t.reshape(-1)
         parts = [path.sample(t, derivative=True)]
         if path.orient != "none":
-            parts.append(path.angular_velocity(t) / self.angle_scale)
+            w = path.angular_velocity(t) / self.angle_scale
+            parts.append(_in_body(w, path.orientation(t)) if angular == "body" else w)
         rate = path.distance_rate(t)
         parts += [path.distance(t)[:, None], np.abs(rate)[:, None]]
         return np.concatenate(parts, axis=1)
+
+
+def _in_body(w: Array, q: Array) -> Array:
+    """World angular velocities ``(M, 3)`` in the body frame of orientations ``q (M, 4)``: ``R^T ω``."""
+    from . import rotations as rot
+
+    return rot.quat_rotate(rot.quat_conjugate(q), w)

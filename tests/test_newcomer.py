@@ -9,6 +9,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 from click.testing import CliRunner
 
@@ -154,3 +155,62 @@ def test_every_command_says_what_it_wrote_unless_quiet(args: list[str], tmp_path
 def test_quat_xyzw_names_the_xyzw_columns() -> None:
     result = run("interpolate", str(ARM), "--samples", "2", "--channels", "head", "--rotations", "quat-xyzw")
     assert result.stdout.splitlines()[0] == "t,head.x,head.y,head.z,head.w"
+
+
+# -- pictures to standard output ---------------------------------------------------------------
+
+
+def test_plot_and_render_write_to_standard_output_with_a_format() -> None:
+    base = [sys.executable, "-c", "from animcli.cli import main; main()"]
+    svg = subprocess.run([*base, "plot", str(ARM), "-o", "-", "--format", "svg"], capture_output=True)
+    assert svg.returncode == 0 and svg.stdout.startswith(b"<?xml") and b"<svg" in svg.stdout and svg.stderr == b""
+    png = subprocess.run([*base, "render", str(ARM), "-o", "-", "--format", "png"], capture_output=True)
+    assert png.returncode == 0 and png.stdout.startswith(b"\x89PNG")
+    gif = subprocess.run([*base, "render", str(ARM), "-o", "-", "--format", "gif", "--end", "0.5"], capture_output=True)
+    assert gif.returncode == 0 and gif.stdout.startswith(b"GIF89a")
+    for cmd in (["plot", str(ARM), "-o", "-"], ["render", str(ARM), "-o", "-"]):
+        done = subprocess.run([*base, *cmd], capture_output=True, text=True)
+        assert done.returncode == 2 and "--format" in done.stderr and done.stdout == ""
+
+
+# -- for robotics and graphics users -----------------------------------------------------------
+
+
+def _table(*args: str) -> tuple[list[str], np.ndarray]:
+    out = run("interpolate", *args).stdout.splitlines()
+    return out[0].split(","), np.array([[float(x) for x in line.split(",")] for line in out[1:]])
+
+
+def test_body_angular_velocity_is_the_world_one_seen_from_the_body() -> None:
+    from scipy.spatial.transform import Rotation
+
+    common = [str(ARM), "--samples", "41", "--channels", "head", "--derivative"]
+    header, world = _table(*common)
+    _, body = _table(*common, "--angular", "body")
+    q = world[:, [header.index(f"head.{c}") for c in "xyzw"]]
+    w = world[:, [header.index(f"head.w{c}") for c in "xyz"]]
+    wb = body[:, [header.index(f"head.w{c}") for c in "xyz"]]
+    assert np.allclose(Rotation.from_quat(q).inv().apply(w), wb, atol=1e-9)
+
+
+def test_second_derivatives_match_the_spline_and_the_rate_of_angular_velocity(tmp_path: Path) -> None:
+    from scipy.interpolate import CubicSpline
+
+    f = tmp_path / "d.yaml"
+    f.write_text("""channels:
+  x: {interp: natural, keys: [[0, 0], [1, 3], [2, -1], [4, 2]]}
+  r: {type: rotation, interp: spline, keys: [{t: 0, rotvec: [0, 0, 0]}, {t: 1, rotvec: [40, 0, 10]},
+                                           {t: 2, rotvec: [0, 60, 0]}, {t: 4, rotvec: [20, 0, 90]}]}
+""")
+    header, table = _table(str(f), "--samples", "57", "--derivative", "2")
+    t = table[:, 0]
+    spline = CubicSpline([0, 1, 2, 4], [0, 3, -1, 2], bc_type="natural")
+    inner = (t > 0.01) & (t < 3.99)
+    assert np.allclose(table[inner, header.index("x.dd")], spline(t[inner], 2), atol=1e-4)
+    from animcli import load
+
+    clip = load(str(f))
+    dw = table[:, [header.index(f"r.dw{c}") for c in "xyz"]]
+    h = 1e-4  # a central difference of the angular velocity, a step a hundred times coarser
+    rate = (clip.derivative(t[inner] + h, ["r"])["r"] - clip.derivative(t[inner] - h, ["r"])["r"]) / (2 * h)
+    assert np.allclose(dw[inner], rate, atol=1e-3 * np.abs(dw).max())

@@ -95,7 +95,10 @@ def cli(ctx: click.Context) -> None:
 @rotations_option("Rotation columns (angles in the clip's units)")
 @click.option("--joints", is_flag=True, help="Append each skeleton joint's world origin (JOINT.px, .py, .pz).")
 @click.option("--no-channels", is_flag=True, help="With --joints: only the time and the joint columns.")
-@click.option("--derivative", is_flag=True, help="Append time derivatives (angular velocity for rotations).")
+@click.option("--derivative", type=click.IntRange(1, 2), is_flag=False, flag_value=1, default=None, metavar="[2]",
+              help="Append time derivatives (angular velocity for rotations); 2: second ones too.")  # fmt: skip
+@click.option("--angular", type=click.Choice(["world", "body"]), default="world", show_default=True,
+              help="The frame of rotations' angular velocity (and acceleration) under --derivative.")  # fmt: skip
 @click.option("--format", "fmt", type=click.Choice(TABLES), help="Table format (default: from -o, else csv).")
 @click.option("--precision", type=click.IntRange(1, 17), metavar="DIGITS",
               help="Significant digits (default: shortest exact round trip).")  # fmt: skip
@@ -105,8 +108,9 @@ def cli(ctx: click.Context) -> None:
 @handles_errors
 def interpolate(clips: tuple[str, ...], output: str | None, fps: float | None, step: float | None,
                 samples: int | None, times: list[float] | None, start: float | None, end: float | None,
-                channels: str | None, rep: Representation, joints: bool, no_channels: bool, derivative: bool,
-                fmt: str | None, precision: int | None, max_samples: int, animation: str | None) -> None:  # fmt: skip
+                channels: str | None, rep: Representation, joints: bool, no_channels: bool, derivative: int | None,
+                angular: str, fmt: str | None, precision: int | None, max_samples: int,
+                animation: str | None) -> None:  # fmt: skip
     """Sample a clip's channels to CSV, TSV or JSON.
 
     \b
@@ -133,7 +137,7 @@ def interpolate(clips: tuple[str, ...], output: str | None, fps: float | None, s
         raise click.UsageError("--no-channels goes with --joints (there would be no columns)")
     sampling = {"fps": fps, "step": step, "samples": samples, "times": times, "start": start, "end": end,
                 "max_samples": max_samples}  # fmt: skip
-    table = (channels, rep, joints, no_channels, derivative, precision, animation)
+    table = (channels, rep, joints, no_channels, derivative or 0, angular, precision, animation)
     if len(clips) == 1 and not (output and output.endswith(("/", os.sep))):
         check_output_target(output, list(clips))
         _interpolate_one(clips[0], output, writer_for(output, "table", fmt), sampling, *table)
@@ -162,8 +166,8 @@ def interpolate(clips: tuple[str, ...], output: str | None, fps: float | None, s
 
 
 def _interpolate_one(clip: str, output: str | None, writer: Any, sampling: dict[str, Any], channels: str | None,
-                     rep: Representation, joints: bool, no_channels: bool, derivative: bool, precision: int | None,
-                     animation: str | None) -> None:  # fmt: skip
+                     rep: Representation, joints: bool, no_channels: bool, derivative: int, angular: str,
+                     precision: int | None, animation: str | None) -> None:  # fmt: skip
     """One clip's table into ``output`` (standard output for ``None``)."""
     from ..output.table import TableSpec
     from ..timegrid import TimeGrid
@@ -171,7 +175,7 @@ def _interpolate_one(clip: str, output: str | None, writer: Any, sampling: dict[
     loaded = read_clip(clip, animation)
     names = [] if no_channels else pick_channels(list(loaded.channels), channels)
     grid = TimeGrid.for_clip(loaded.start, loaded.end, loaded.fps, **sampling)
-    spec = TableSpec(loaded, names, rep, derivative, joints)
+    spec = TableSpec(loaded, names, rep, derivative, joints, angular)
     header = spec.header()
     rows = min(8192, max(256, 262_144 // len(header)))  # blocks of about the same size, however wide the table
     with text_output(output) as fh:
@@ -438,8 +442,9 @@ def convert(source: str, target: str, values: tuple[float, ...], radians: bool, 
 
 @cli.command(epilog=MODES)
 @click.argument("source", metavar="CLIP|SAMPLES.csv|-")
-@click.option("-o", "--output", required=True, metavar="OUT.{png,svg,pdf}",
-              help="The picture (format from the extension).")  # fmt: skip
+@click.option("-o", "--output", required=True, metavar="OUT.{png,svg,pdf}|-",
+              help="The picture (format from the extension); - for standard output, with --format.")  # fmt: skip
+@click.option("--format", "fmt", type=click.Choice(["png", "svg", "pdf"]), help="Picture format (default: from -o).")
 @channels_option
 @rotations_option("How rotation channels are shown")
 @click.option("--compare", metavar="MODE,MODE,...", help="Overlay the same keys interpolated by several modes.")
@@ -449,13 +454,14 @@ def convert(source: str, target: str, values: tuple[float, ...], radians: bool, 
 @animation_option
 @quiet_option
 @handles_errors
-def plot(source: str, output: str, channels: str | None, rep: Representation, compare: str | None, velocity: bool,
-         sphere: bool, size: tuple[int, int] | None, animation: str | None) -> None:  # fmt: skip
+def plot(source: str, output: str, fmt: str | None, channels: str | None, rep: Representation, compare: str | None,
+         velocity: bool, sphere: bool, size: tuple[int, int] | None, animation: str | None) -> None:  # fmt: skip
     """Plot channels over time, with the keys marked, from a clip or a sample table.
 
     \b
     Examples:
       animcli plot arm.yaml -o arm.png
+      animcli plot arm.yaml -o - --format svg > arm.svg
       animcli plot arm.yaml -o head.svg --channels head --rotations euler:ZYX --velocity
       animcli plot tumble.yaml -o modes.png --compare slerp,nlerp,squad,spline --velocity --sphere
       animcli interpolate arm.yaml | animcli plot - -o curves.pdf
@@ -468,14 +474,15 @@ def plot(source: str, output: str, channels: str | None, rep: Representation, co
     from ..output.plot import draw, plot_format
     from ..output.plot_data import plot_source
 
-    plot_format(output)
+    plot_format(output, fmt)
     modes = [m.strip() for m in compare.split(",") if m.strip()] if compare else None
     check_output_target(output, [source])
     data = plot_source(source, lambda names: pick_channels(names, channels), rep, velocity, sphere, modes, animation)
     for w in data.warnings:
         warn(w)
-    draw(data, output, size)
-    info(f"wrote {output}")
+    draw(data, output, size, fmt)
+    if output != "-":
+        info(f"wrote {output}")
 
 
 @cli.command(epilog=f"Animation formats: {ANIMATIONS}.")
@@ -490,14 +497,16 @@ def plot(source: str, output: str, channels: str | None, rep: Representation, co
 @max_option("--max-frames", MAX_FRAMES, "Refuse animations longer than this.")
 @click.option("--quality", type=click.IntRange(0, 63), metavar="CRF",
               help="Video quality as a CRF, lower is better (default 20 for .mp4, 32 for .webm).")  # fmt: skip
+@click.option("--format", "fmt", type=click.Choice(["gif", "png"]),
+              help="With -o -: a GIF, or a PNG of the first frame, on standard output.")  # fmt: skip
 @click.option("--time", "show_time", is_flag=True, help="Show the current time on every frame.")
 @click.option("--no-joints", is_flag=True, help="Hide the joint dots.")
 @animation_option
 @quiet_option
 @handles_errors
 def render(clip: str, output: str, fps: float | None, size: tuple[int, int] | None, start: float | None,
-           end: float | None, camera: list[float] | None, max_frames: int, quality: int | None, show_time: bool,
-           no_joints: bool, animation: str | None) -> None:  # fmt: skip
+           end: float | None, camera: list[float] | None, max_frames: int, quality: int | None, fmt: str | None,
+           show_time: bool, no_joints: bool, animation: str | None) -> None:  # fmt: skip
     """Animate the clip's skeleton (or its rotation channels as boxes) to a GIF or PNG frames.
 
     \b
@@ -509,6 +518,7 @@ def render(clip: str, output: str, fps: float | None, size: tuple[int, int] | No
       animcli render arm.yaml -o arm.mp4 --quality 18     # needs: pip install 'animcli[video]'
       animcli render arm.yaml -o arm.webm --time
       animcli render robot.yaml -o robot.html             # a player: scrub, step, orbit in 3D
+      animcli render arm.yaml -o - --format png > first-frame.png
 
     The view is fitted once to the whole motion, so the figure never leaves the frame. 3D
     skeletons use an orthographic camera (render.projection: perspective for perspective) with
@@ -519,6 +529,15 @@ def render(clip: str, output: str, fps: float | None, size: tuple[int, int] | No
     from ..output.scene import Settings, build_scene
     from ..timegrid import TimeGrid
 
+    if output == "-":
+        if fmt is None:
+            raise click.UsageError("rendering to standard output (-o -) needs --format gif or png (the first frame)")
+        if quality is not None:
+            raise click.BadParameter("applies to video files", param_hint="--quality")
+        _render_to_stdout(clip, fmt, fps, size, start, end, camera, max_frames, show_time, no_joints, animation)
+        return
+    if fmt is not None:
+        raise click.BadParameter("goes with -o - (a file's format follows its suffix)", param_hint="--format")
     writer = writer_for(output, "animation")
     if quality is not None and "quality" not in writer.options:
         videos = ", ".join(w.suffixes[0] for w in writers("animation") if "quality" in w.options)
@@ -547,6 +566,44 @@ def render(clip: str, output: str, fps: float | None, size: tuple[int, int] | No
         extra |= {"keys": times[(times >= grid.all()[0]) & (times <= grid.all()[-1])].tolist(), "title": loaded.name}
     writer.write(build_scene(loaded, grid.all(), settings), output, rate, progress_bar(), **extra)
     info(f"wrote {output} ({len(grid)} frames, {settings.size[0]}x{settings.size[1]})")
+
+
+def _render_to_stdout(clip: str, fmt: str, fps: float | None, size: tuple[int, int] | None, start: float | None,
+                      end: float | None, camera: list[float] | None, max_frames: int, show_time: bool,
+                      no_joints: bool, animation: str | None) -> None:  # fmt: skip
+    """``render -o -``: a GIF, or a PNG of the first frame, written whole to standard output."""
+    import io
+    import os
+    import tempfile
+
+    from ..formats import WRITERS
+    from ..output.posed import renderable
+    from ..output.render import frames
+    from ..output.scene import Settings, build_scene
+    from ..timegrid import TimeGrid
+
+    TimeGrid.check_flags(fps=fps, start=start, end=end)
+    loaded = renderable(read_clip(clip, animation))
+    rate, note = WRITERS["gif"].playable_rate(fps or loaded.render.get("fps") or loaded.fps, fps is not None)
+    if note and fmt == "gif":
+        warn(note)
+    grid = TimeGrid.for_clip(loaded.start, loaded.end, rate, start=start, end=end, max_samples=max_frames,
+                             noun="frames")  # fmt: skip
+    settings = Settings.from_clip(loaded, size=size, camera=tuple(camera) if camera else None,
+                                  show_time=show_time or None, joints=False if no_joints else None)  # fmt: skip
+    if fmt == "png":
+        scene = build_scene(loaded, grid.all(), settings)  # the view fitted to the whole motion, as for files
+        buffer = io.BytesIO()
+        next(iter(frames(scene))).save(buffer, format="PNG")  # type: ignore[attr-defined]
+        data = buffer.getvalue()
+    else:
+        with tempfile.TemporaryDirectory(prefix="animcli-") as folder:
+            target = os.path.join(folder, "out.gif")
+            WRITERS["gif"].write(build_scene(loaded, grid.all(), settings), target, rate, None)
+            with open(target, "rb") as fh:
+                data = fh.read()
+    sys.stdout.buffer.write(data)
+    sys.stdout.buffer.flush()
 
 
 LISTS = ("modes", "easings", "orders", "forms", "formats")

@@ -47,8 +47,13 @@ class PlotResult:
     lines: dict[str, object] = field(default_factory=dict, repr=False)  # the Line2D of each curve
 
 
-def plot_format(path: str) -> str:
-    """The output format from the extension; ``UsageError`` for any other."""
+def plot_format(path: str, given: str | None = None) -> str:
+    """The output format: ``given`` (``--format``), else the extension; ``UsageError`` when neither
+    tells (standard output, ``-``, needs ``--format``)."""
+    if given is not None:
+        return given
+    if path == "-":
+        raise UsageError("plotting to standard output (-o -) needs --format png, svg or pdf")
     ext = os.path.splitext(path)[1].lower().lstrip(".")
     if ext not in FORMATS:
         raise UsageError(f"cannot tell the plot format from {path!r}: use .png, .svg or .pdf")
@@ -62,14 +67,15 @@ def default_size(data: PlotData) -> tuple[int, int]:
     return 1000, min(height, 4000)
 
 
-def draw(data: PlotData, path: str, size: tuple[int, int] | None = None) -> PlotResult:
-    """Draw ``data`` with matplotlib into ``path`` (PNG, SVG or PDF, atomically) at ``size`` pixels."""
+def draw(data: PlotData, path: str, size: tuple[int, int] | None = None, fmt: str | None = None) -> PlotResult:
+    """Draw ``data`` with matplotlib into ``path`` (PNG, SVG or PDF, atomically; ``-``: standard
+    output in ``fmt``) at ``size`` pixels."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fmt = plot_format(path)
+    fmt = plot_format(path, fmt)
     width, height = size or default_size(data)
     with plt.rc_context({"font.size": 10, "axes.titlesize": 11, "legend.fontsize": 8, "svg.fonttype": "none",
                          "axes.spines.top": False, "axes.spines.right": False}):  # fmt: skip
@@ -81,8 +87,17 @@ def draw(data: PlotData, path: str, size: tuple[int, int] | None = None) -> Plot
                 _record_pixels(fig, result, height)
             except (ValueError, OverflowError) as exc:  # matplotlib on values near the float limits
                 raise ClipError(f"cannot lay out axes for these values ({exc})", file=data.source) from None
-            with atomic_file(path, "wb") as fh:
-                fig.savefig(fh, format=fmt, dpi=DPI)
+            if path == "-":
+                import io
+                import sys
+
+                buffer = io.BytesIO()  # whole, so a failure writes nothing to the pipe
+                fig.savefig(buffer, format=fmt, dpi=DPI)
+                sys.stdout.buffer.write(buffer.getvalue())
+                sys.stdout.buffer.flush()
+            else:
+                with atomic_file(path, "wb") as fh:
+                    fig.savefig(fh, format=fmt, dpi=DPI)
         finally:
             plt.close(fig)
     return result

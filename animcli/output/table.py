@@ -113,8 +113,9 @@ class TableSpec:
     clip: Clip
     names: list[str]
     rep: Representation
-    derivative: bool = False
+    derivative: int = 0  # 0, 1 (velocities) or 2 (and accelerations)
     joints: bool = False
+    angular: str = "world"  # the frame of rotations' angular velocity: world or body
 
     def __post_init__(self) -> None:
         self.extra: Callable[[Array], list[tuple[str, Array]]] | None = None
@@ -155,6 +156,17 @@ class TableSpec:
                     cols += [f"{name}.s", f"{name}.speed"]
                 else:
                     cols += [f"{name}.wx", f"{name}.wy", f"{name}.wz"]
+        if self.derivative >= 2:
+            for name in self.names:
+                ch = self.clip.channels[name]
+                if ch.kind == "scalar":
+                    cols.append(f"{name}.dd")
+                elif ch.kind in ("vector", "path"):
+                    cols += [f"{name}.{i}.dd" for i in range(ch.dim)]
+                    if ch.kind == "path" and _has_frame(ch.curve):
+                        cols += [f"{name}.dwx", f"{name}.dwy", f"{name}.dwz"]
+                else:
+                    cols += [f"{name}.dwx", f"{name}.dwy", f"{name}.dwz"]
         return cols
 
     def chunks(self, times: Iterable[Array]) -> Iterator[Array]:
@@ -176,6 +188,9 @@ class TableSpec:
             if self.extra is not None:
                 blocks += [col.reshape(len(t), 1) for _, col in self.extra(t)]
             if self.derivative:
-                d = self.clip.derivative(t, self.names)
+                d = self.clip.derivative(t, self.names, self.angular)
                 blocks += [d[name].reshape(len(t), -1) for name in self.names]
+            if self.derivative >= 2:
+                dd = self.clip.second_derivative(t, self.names, self.angular)
+                blocks += [dd[name].reshape(len(t), -1) for name in self.names]
             yield np.concatenate(blocks, axis=1) if blocks else np.zeros((len(t), 0))
