@@ -295,11 +295,11 @@ def export(clip: str, output: str, max_error: float, max_angle: float, order: st
 
 def _reinterpolate(clip: Clip, mode: str) -> None:
     """Every channel whose kind has ``mode`` interpolated by it (``--interp`` of import)."""
-    from ..errors import UsageError, suggestion
+    from ..errors import UsageError, unknown
 
     both = [*SCALAR_MODE_TABLE, *ROTATION_MODE_TABLE]
     if mode not in both:
-        raise UsageError(f"unknown mode {mode!r}{suggestion(mode, both)}")
+        raise UsageError(f"unknown mode {mode!r}{unknown(mode, both)}")
     for ch in clip.channels.values():
         table = ROTATION_MODE_TABLE if ch.kind == "rotation" else SCALAR_MODE_TABLE
         if mode in table and ch.kind != "path":

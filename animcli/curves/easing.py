@@ -114,7 +114,10 @@ def ease(name: str, u: Array) -> tuple[Array, Array]:
     ``back-out`` gives 1.1e-16 at 0), so an eased segment starts and ends on its keys exactly."""
     family, _, form = name.partition("-")
     if family not in _IN or form not in FORMS:
-        raise ValueError(f"unknown easing {name!r}")
+        from ..errors import unknown
+
+        names = [f + "-" + o for f in _IN for o in FORMS]
+        raise ValueError(f"unknown easing {name!r}{unknown(name, names)}")
     u = np.asarray(u, dtype=np.float64)
     if form == "in":
         v, d = _IN[family](u)

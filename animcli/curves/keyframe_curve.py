@@ -62,7 +62,9 @@ def checked_modes(interp: str | Sequence[str], k: int, table: Mapping[str, Any],
         raise ValueError(f"expected {k} per-key modes, got {len(modes)}")
     for m in distinct(modes):
         if m not in table:
-            raise ValueError(f"unknown {what} mode {m!r}")
+            from ..errors import unknown
+
+            raise ValueError(f"unknown {what} mode {m!r}{unknown(m, list(table))}")
     return modes
 
 

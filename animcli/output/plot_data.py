@@ -16,7 +16,7 @@ from ..curves.path import PathChannel
 from ..curves.rotation import RotationChannel
 from ..curves.rotation_modes import ROTATION_MODES
 from ..curves.scalar import SCALAR_MODES, ScalarChannel
-from ..errors import ClipError, UsageError, suggestion
+from ..errors import ClipError, UsageError, unknown
 from .table import Representation, RotationColumns
 
 Array = NDArray[np.float64]
@@ -251,7 +251,7 @@ def check_compare_modes(modes: list[str]) -> None:
     """``UsageError`` for a name that is no scalar or rotation mode."""
     for m in modes:
         if m not in ROTATION_MODES and m not in SCALAR_MODES:
-            raise UsageError(f"unknown mode {m!r} in --compare{suggestion(m, (*ROTATION_MODES, *SCALAR_MODES))}")
+            raise UsageError(f"unknown mode {m!r} in --compare{unknown(m, (*ROTATION_MODES, *SCALAR_MODES))}")
 
 
 def plot_source(
