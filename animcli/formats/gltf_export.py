@@ -161,7 +161,7 @@ def _joint_tracks(clip: Clip, i: int, j: Joint, dim: int, node: dict[str, Any], 
         elif isinstance(part, str):
             ch = clip.channels[part]
             values = ch.curve
-            out.append(_vector_track(clip, i, path, part, values, max_error, pad=dim == 2 and path == "translation"))  # type: ignore[arg-type]
+            out.append(_vector_track(clip, i, path, part, values, max_error, pad=dim == 2))  # type: ignore[arg-type]
             used.add(part)
         elif any(isinstance(v, str) for v in part):
             out.append(_baked_vector(clip, i, path, part, max_error))
