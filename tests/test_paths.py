@@ -391,6 +391,7 @@ def test_import_writes_paths_back_and_export_bakes_them(tmp_path: Path) -> None:
     ("    alpha: 0.5\n    interp: natural", "'alpha' applies to catmull-rom"),
     ("    orient: sideways", "orient"),
     ("    up: [1, 0, 0]", "is along the forward axis"),
+    ("    points: [[1e308, 0, 0], [-1e308, 0, 0]]", "its length overflows"),
 ])  # fmt: skip
 def test_bad_paths_are_refused_at_their_line(change: str, text: str) -> None:
     key = change.split(":")[0].strip()

@@ -47,6 +47,7 @@ GL_X, GL_W = np.polynomial.legendre.leggauss(16)
 RMF_STEPS = 4096
 ARC_TOL = 1e-14  # relative: quadrature intervals are split until halving changes less than this
 INVERSE_TOL = 1e-11  # relative: the inverse u(s) is within this much arc length of exact
+MAX_INTERVALS = 2_000_000  # arc-length intervals a path may need before it is refused
 STRAIGHT = 1e-9  # curvature (1/length units) below which a Frenet frame is undefined
 
 
@@ -190,6 +191,8 @@ def arc_table(coef: Array) -> ArcTable:
     total = float(whole.sum()) or 1.0
     done: list[tuple[Index, Array, Array, Array]] = []
     for _ in range(40):
+        if len(seg) > MAX_INTERVALS:
+            raise ValueError("the path is too irregular to measure its arc length (a near-cusp or extreme spacing)")
         mid = (u0 + u1) / 2
         left, right = _integral(coef, seg, u0, mid), _integral(coef, seg, mid, u1)
         ok = np.abs(left + right - whole) <= ARC_TOL * total
@@ -215,6 +218,8 @@ def arc_table(coef: Array) -> ArcTable:
     tol = INVERSE_TOL * max(length, 1e-300)
     final: list[tuple[Index, Array, Array, Array, Array]] = []
     for _ in range(60):
+        if len(seg) > MAX_INTERVALS:
+            raise ValueError("the path is too irregular to invert its arc length (a near-cusp or extreme spacing)")
         bad = _inverse_misses(coef, seg, u0, u1, s0, s1, tol)
         final.append((seg[~bad], u0[~bad], u1[~bad], s0[~bad], s1[~bad]))
         if not bad.any():
@@ -335,6 +340,11 @@ class PathChannel:
             ins, outs = handles if handles is not None else default_handles(p, closed)
             coef = bezier_coef(p, ins, outs, closed)
         self.coef = np.concatenate([coef, np.zeros((len(coef), 4, 3 - self.dim))], axis=2)  # always 3D inside
+        with np.errstate(all="ignore"):
+            finite = bool(np.all(np.isfinite(self.coef))) and bool(np.isfinite(_integral(
+                self.coef, np.arange(len(self.coef)), np.zeros(len(self.coef)), np.ones(len(self.coef)))).all())  # fmt: skip
+        if not finite:
+            raise ValueError("the path's points are too far apart to measure: its length overflows")
         self.table = arc_table(self.coef)
         self.length = self.table.length
         self._packed = np.ascontiguousarray(_packed(self.coef, self.table).T)  # (17, K): gathered per row
