@@ -330,19 +330,21 @@ class PathChannel:
         if self.dim == 3 and abs(self.up @ self.forward) > 1 - 1e-12:
             raise ValueError(f"up {self.up.tolist()} is along the forward axis {forward}; choose another")
         self.handles = handles
-        if interp == "linear":
-            coef = linear_coef(p, closed)
-        elif interp == "catmull-rom":
-            coef = catmull_rom_coef(p, self.alpha, closed)
-        elif interp == "natural":
-            coef = natural_coef(p, closed)
-        else:
-            ins, outs = handles if handles is not None else default_handles(p, closed)
-            coef = bezier_coef(p, ins, outs, closed)
+        with np.errstate(all="ignore"):  # overflowing points are refused just below, not warned about
+            if interp == "linear":
+                coef = linear_coef(p, closed)
+            elif interp == "catmull-rom":
+                coef = catmull_rom_coef(p, self.alpha, closed)
+            elif interp == "natural":
+                coef = natural_coef(p, closed)
+            else:
+                ins, outs = handles if handles is not None else default_handles(p, closed)
+                coef = bezier_coef(p, ins, outs, closed)
         self.coef = np.concatenate([coef, np.zeros((len(coef), 4, 3 - self.dim))], axis=2)  # always 3D inside
+        nseg = len(self.coef)
         with np.errstate(all="ignore"):
-            finite = bool(np.all(np.isfinite(self.coef))) and bool(np.isfinite(_integral(
-                self.coef, np.arange(len(self.coef)), np.zeros(len(self.coef)), np.ones(len(self.coef)))).all())  # fmt: skip
+            whole = _integral(self.coef, np.arange(nseg), np.zeros(nseg), np.ones(nseg))
+            finite = bool(np.all(np.isfinite(self.coef))) and bool(np.all(np.isfinite(whole)))
         if not finite:
             raise ValueError("the path's points are too far apart to measure: its length overflows")
         self.table = arc_table(self.coef)
