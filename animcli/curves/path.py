@@ -309,7 +309,8 @@ class PathChannel:
             raise ValueError("a path needs at least 2 points of 2 or 3 coordinates")
         if not np.all(np.isfinite(p)):
             raise ValueError("path points must be finite")
-        gaps = np.linalg.norm(np.diff(np.vstack([p, p[:1]]) if closed else p, axis=0), axis=1)
+        with np.errstate(all="ignore"):
+            gaps = np.linalg.norm(np.diff(np.vstack([p, p[:1]]) if closed else p, axis=0), axis=1)
         if np.any(gaps == 0):
             i = int(np.flatnonzero(gaps == 0)[0])
             raise ValueError(f"points {i} and {(i + 1) % len(p)} are the same point (a path needs distinct neighbours)")

@@ -102,7 +102,8 @@ def _points(node: yaml.Node, ctx: N.Ctx, where: str, interp: str) -> tuple[np.nd
     points = np.array(pts, dtype=np.float64)
     from ..curves.path import default_handles
 
-    ins, outs = default_handles(points, False)
+    with np.errstate(all="ignore"):  # overflowing points are refused by the path itself
+        ins, outs = default_handles(points, False)
     for i, h in enumerate(handles):
         if "in" in h:
             ins[i] = h["in"]
