@@ -28,15 +28,17 @@ def chromium() -> str | None:
     return None
 
 
-def _with_script(page: Path, script: str, folder: Path) -> Path:
+def _with_script(page: Path, script: str, folder: Path, flush: bool = True) -> Path:
     out = folder / f"{page.stem}-driven.html"
-    out.write_text(page.read_text().replace("</body>", f"<script>{FLUSH}{script}</script></body>"))
+    out.write_text(page.read_text().replace("</body>", f"<script>{FLUSH if flush else ''}{script}</script></body>"))
     return out
 
 
-def screenshot(page: Path, script: str, out: Path, size: tuple[int, int], budget_ms: int = 1500) -> Path:
-    """A PNG of ``page`` after ``script`` ran (the window ``size`` in CSS pixels)."""
-    driven = _with_script(page, script, out.parent)
+def screenshot(page: Path, script: str, out: Path, size: tuple[int, int], budget_ms: int = 1500, flush: bool = True,
+               script_after: str = "") -> Path:  # fmt: skip
+    """A PNG of ``page`` after ``script`` ran (the window ``size`` in CSS pixels); ``flush`` puts
+    the canvas at the top-left corner (off: the page as a user sees it)."""
+    driven = _with_script(page, script + script_after, page.parent if not flush else out.parent, flush)
     exe = chromium()
     assert exe is not None
     subprocess.run([exe, *FLAGS, f"--window-size={size[0]},{size[1]}", f"--screenshot={out}",

@@ -5,6 +5,7 @@ advances about fps frames), and the overlays and fills every output shares."""
 
 from __future__ import annotations
 
+import os
 import re
 from pathlib import Path
 
@@ -205,13 +206,16 @@ def test_the_3d_player_draws_what_the_png_frame_shows(tmp_path: Path) -> None:
     import imageio.v3 as iio
 
     page = tmp_path / "robot.html"
-    _render(str(ROBOT), "-o", str(page))
-    _render(str(ROBOT), "-o", f"{tmp_path}/frames/")
+    _render(str(ROBOT), "-o", str(page), "--time")
+    _render(str(ROBOT), "-o", f"{tmp_path}/frames/", "--time")
     script = 'for(let i=0;i<60;i++)document.dispatchEvent(new KeyboardEvent("keydown",{key:"ArrowRight"}));'
     shot = iio.imread(browser.screenshot(page, script, tmp_path / "shot.png", (480, 480)))[:480, :480, :3]
     png = iio.imread(tmp_path / "frames" / "frame_00060.png")[:, :, :3]
     differ = np.abs(shot.astype(int) - png.astype(int)).max(axis=-1) > 80
-    assert differ.mean() < 0.02  # antialiasing differs at edges, nothing else
+    assert differ.mean() < 0.02  # antialiasing (and the time's font) differ at edges, nothing else
+    if os.environ.get("ANIMCLI_DOC_IMAGES"):  # the README's picture of the player is this test's
+        browser.screenshot(Path(page), "", ROOT / "docs" / "images" / "player.png", (520, 600), flush=False,
+                           script_after=script)  # fmt: skip
 
 
 @needs_browser
