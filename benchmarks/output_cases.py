@@ -13,7 +13,7 @@ import numpy as np
 import animcli
 from animcli.formats.delimited import write_delimited
 
-from .harness import Case
+from .harness import REPEATS, Case
 
 ROOT = Path(__file__).resolve().parent.parent
 ROWS, COLS = 1_000_000, 8
@@ -38,53 +38,45 @@ def csv_case(rng: np.random.Generator, folder: str) -> Case:
     return Case("CSV 1e6 x 8, exact round trip", "numpy.savetxt(fmt='%.17g')", ours, theirs, 1.0)
 
 
-def render_case(folder: str) -> Case:
-    from animcli.formats.gif import write as write_gif
+def _arm_render_case(folder: str, size: tuple[int, int], suffix: str, name: str, peer: str) -> Case:
+    """The arm's 301 frames written by animcli's writer for ``suffix`` against matplotlib's
+    FuncAnimation doing the same figure (PillowWriter for GIF, FFMpegWriter for MP4)."""
+    from animcli.formats import writer_for
     from animcli.output.scene import Settings, build_scene
 
     clip = animcli.load(ROOT / "examples" / "arm.yaml")
     times = np.linspace(clip.start, clip.end, 301)
-    size = (256, 256)
+    writer = writer_for(f"x{suffix}", "animation")
 
     def ours() -> None:
         scene = build_scene(clip, times, Settings.from_clip(clip, size=size))
-        write_gif(scene, os.path.join(folder, "ours.gif"), 30.0)
+        writer.write(scene, os.path.join(folder, f"ours{suffix}"), 30.0)
 
     scene = build_scene(clip, times, Settings.from_clip(clip, size=size))
 
     def theirs() -> None:
-        matplotlib_gif(scene, os.path.join(folder, "mpl.gif"))
+        if suffix == ".mp4":
+            import imageio_ffmpeg
+            import matplotlib
 
-    return Case("render arm, 301 frames 256x256", "matplotlib FuncAnimation + PillowWriter", ours, theirs, 4.0)
+            matplotlib.rcParams["animation.ffmpeg_path"] = imageio_ffmpeg.get_ffmpeg_exe()
+        matplotlib_animation(scene, os.path.join(folder, f"mpl{suffix}"), video=suffix == ".mp4")
+
+    return Case(name, peer, ours, theirs, 4.0, repeats=3 if suffix == ".mp4" else REPEATS)
+
+
+def render_case(folder: str) -> Case:
+    return _arm_render_case(folder, (256, 256), ".gif", "render arm, 301 frames 256x256",
+                            "matplotlib FuncAnimation + PillowWriter")  # fmt: skip
 
 
 def video_case(folder: str) -> Case:
     """MP4 of the arm: ours against matplotlib's FuncAnimation + FFMpegWriter on the same figure."""
-    from animcli.formats.video import write as write_video
-    from animcli.output.scene import Settings, build_scene
-
-    clip = animcli.load(ROOT / "examples" / "arm.yaml")
-    times = np.linspace(clip.start, clip.end, 301)
-    size = (480, 480)
-
-    def ours() -> None:
-        scene = build_scene(clip, times, Settings.from_clip(clip, size=size))
-        write_video(scene, os.path.join(folder, "ours.mp4"), 30.0)
-
-    scene = build_scene(clip, times, Settings.from_clip(clip, size=size))
-
-    def theirs() -> None:
-        import imageio_ffmpeg
-        import matplotlib
-
-        matplotlib.rcParams["animation.ffmpeg_path"] = imageio_ffmpeg.get_ffmpeg_exe()
-        matplotlib_gif(scene, os.path.join(folder, "mpl.mp4"), video=True)
-
-    return Case("render arm to MP4, 301 frames 480x480", "matplotlib FuncAnimation + FFMpegWriter", ours, theirs, 4.0,
-                repeats=3)  # fmt: skip
+    return _arm_render_case(folder, (480, 480), ".mp4", "render arm to MP4, 301 frames 480x480",
+                            "matplotlib FuncAnimation + FFMpegWriter")  # fmt: skip
 
 
-def matplotlib_gif(scene, path: str, video: bool = False) -> None:  # type: ignore[no-untyped-def]
+def matplotlib_animation(scene, path: str, video: bool = False) -> None:  # type: ignore[no-untyped-def]
     """The same figure drawn the usual way: one figure, artists updated per frame (a GIF, or with
     ``video`` an H.264 MP4 through ffmpeg)."""
     import matplotlib

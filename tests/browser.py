@@ -28,17 +28,18 @@ def chromium() -> str | None:
     return None
 
 
-def _with_script(page: Path, script: str, folder: Path, flush: bool = True) -> Path:
-    out = folder / f"{page.stem}-driven.html"
+def _with_script(page: Path, script: str, flush: bool = True) -> Path:
+    """A copy of ``page`` beside it with ``script`` run at the end of its body."""
+    out = page.parent / f"{page.stem}-driven.html"
     out.write_text(page.read_text().replace("</body>", f"<script>{FLUSH if flush else ''}{script}</script></body>"))
     return out
 
 
-def screenshot(page: Path, script: str, out: Path, size: tuple[int, int], budget_ms: int = 1500, flush: bool = True,
-               script_after: str = "") -> Path:  # fmt: skip
+def screenshot(page: Path, script: str, out: Path, size: tuple[int, int], budget_ms: int = 1500,
+               flush: bool = True) -> Path:  # fmt: skip
     """A PNG of ``page`` after ``script`` ran (the window ``size`` in CSS pixels); ``flush`` puts
     the canvas at the top-left corner (off: the page as a user sees it)."""
-    driven = _with_script(page, script + script_after, page.parent if not flush else out.parent, flush)
+    driven = _with_script(page, script, flush)
     exe = chromium()
     assert exe is not None
     subprocess.run([exe, *FLAGS, f"--window-size={size[0]},{size[1]}", f"--screenshot={out}",
@@ -47,9 +48,9 @@ def screenshot(page: Path, script: str, out: Path, size: tuple[int, int], budget
     return out
 
 
-def title_after(page: Path, script: str, folder: Path, budget_ms: int = 3000) -> str:
+def title_after(page: Path, script: str, budget_ms: int = 3000) -> str:
     """The page's ``<title>`` after ``script`` ran and ``budget_ms`` of virtual time passed."""
-    driven = _with_script(page, script, folder)
+    driven = _with_script(page, script)
     exe = chromium()
     assert exe is not None
     done = subprocess.run([exe, *FLAGS, f"--virtual-time-budget={budget_ms}", "--dump-dom", driven.as_uri()],

@@ -197,7 +197,7 @@ def test_the_player_steps_to_frames_whose_joints_match_the_png_frames(tmp_path: 
         image = iio.imread(shot)
         _assert_joints(image, dots, frame, "player")
         _assert_joints(iio.imread(tmp_path / "frames" / f"frame_{frame:05d}.png"), dots, frame, "png frame")
-    title = browser.title_after(page, 'document.title=document.getElementById("clock").textContent;', tmp_path, 500)
+    title = browser.title_after(page, 'document.title=document.getElementById("clock").textContent;', 500)
     assert "frame 1 of" in title
 
 
@@ -214,8 +214,7 @@ def test_the_3d_player_draws_what_the_png_frame_shows(tmp_path: Path) -> None:
     differ = np.abs(shot.astype(int) - png.astype(int)).max(axis=-1) > 80
     assert differ.mean() < 0.02  # antialiasing (and the time's font) differ at edges, nothing else
     if os.environ.get("ANIMCLI_DOC_IMAGES"):  # the README's picture of the player is this test's
-        browser.screenshot(Path(page), "", ROOT / "docs" / "images" / "player.png", (520, 600), flush=False,
-                           script_after=script)  # fmt: skip
+        browser.screenshot(page, script, ROOT / "docs" / "images" / "player.png", (520, 600), flush=False)
 
 
 @needs_browser
@@ -244,6 +243,6 @@ def test_playing_one_second_advances_about_fps_frames(tmp_path: Path) -> None:
     _render(str(ARM), "-o", str(page))
     script = ('document.getElementById("play").click();'
               'setTimeout(()=>{document.title=document.getElementById("clock").textContent;},1000);')  # fmt: skip
-    title = browser.title_after(page, script, tmp_path)
+    title = browser.title_after(page, script)
     frame = int(re.search(r"frame (\d+) of", title).group(1)) - 1  # type: ignore[union-attr]
     assert 24 <= frame <= 36, title  # the arm is 30 fps

@@ -525,8 +525,7 @@ def render(clip: str, output: str, fps: float | None, size: tuple[int, int] | No
     z up; a clip with rotation channels and no skeleton shows one box per channel.
     """
     from ..formats import writer_for
-    from ..output.posed import renderable
-    from ..output.scene import Settings, build_scene
+    from ..output.scene import build_scene
     from ..timegrid import TimeGrid
 
     if output == "-":
@@ -552,20 +551,34 @@ def render(clip: str, output: str, fps: float | None, size: tuple[int, int] | No
         from ..formats.png_frames import check_frames_folder
 
         check_frames_folder(output, [clip])  # before any work: never a folder of the user's files
-    loaded = renderable(read_clip(clip, animation))
-    rate, note = writer.playable_rate(fps or loaded.render.get("fps") or loaded.fps, fps is not None)
-    if note:
-        warn(note)
-    grid = TimeGrid.for_clip(loaded.start, loaded.end, rate, start=start, end=end, max_samples=max_frames,
-                             noun="frames")  # fmt: skip
-    settings = Settings.from_clip(loaded, size=size, camera=tuple(camera) if camera else None,
-                                  show_time=show_time or None, joints=False if no_joints else None)  # fmt: skip
+    loaded, grid, rate, settings = _render_setup(clip, writer, fps, size, start, end, camera, max_frames, show_time,
+                                                 no_joints, animation)  # fmt: skip
     extra: dict[str, object] = {"quality": quality} if quality is not None else {}
     if "keys" in writer.options:
         times = np.unique(np.concatenate([c.key_times for c in loaded.channels.values()]))
         extra |= {"keys": times[(times >= grid.all()[0]) & (times <= grid.all()[-1])].tolist(), "title": loaded.name}
     writer.write(build_scene(loaded, grid.all(), settings), output, rate, progress_bar(), **extra)
     info(f"wrote {output} ({len(grid)} frames, {settings.size[0]}x{settings.size[1]})")
+
+
+def _render_setup(clip: str, writer: Any, fps: float | None, size: tuple[int, int] | None, start: float | None,
+                  end: float | None, camera: list[float] | None, max_frames: int, show_time: bool, no_joints: bool,
+                  animation: str | None, rate_note: bool = True) -> tuple[Clip, Any, float, Any]:  # fmt: skip
+    """What every render needs: the clip, its frame grid, the rate ``writer`` plays (said once
+    when it differs from the one asked, with ``rate_note``) and the look."""
+    from ..output.posed import renderable
+    from ..output.scene import Settings
+    from ..timegrid import TimeGrid
+
+    loaded = renderable(read_clip(clip, animation))
+    rate, note = writer.playable_rate(fps or loaded.render.get("fps") or loaded.fps, fps is not None)
+    if note and rate_note:
+        warn(note)
+    grid = TimeGrid.for_clip(loaded.start, loaded.end, rate, start=start, end=end, max_samples=max_frames,
+                             noun="frames")  # fmt: skip
+    settings = Settings.from_clip(loaded, size=size, camera=tuple(camera) if camera else None,
+                                  show_time=show_time or None, joints=False if no_joints else None)  # fmt: skip
+    return loaded, grid, rate, settings
 
 
 def _render_to_stdout(clip: str, fmt: str, fps: float | None, size: tuple[int, int] | None, start: float | None,
@@ -577,20 +590,13 @@ def _render_to_stdout(clip: str, fmt: str, fps: float | None, size: tuple[int, i
     import tempfile
 
     from ..formats import WRITERS
-    from ..output.posed import renderable
     from ..output.render import frames
-    from ..output.scene import Settings, build_scene
+    from ..output.scene import build_scene
     from ..timegrid import TimeGrid
 
     TimeGrid.check_flags(fps=fps, start=start, end=end)
-    loaded = renderable(read_clip(clip, animation))
-    rate, note = WRITERS["gif"].playable_rate(fps or loaded.render.get("fps") or loaded.fps, fps is not None)
-    if note and fmt == "gif":
-        warn(note)
-    grid = TimeGrid.for_clip(loaded.start, loaded.end, rate, start=start, end=end, max_samples=max_frames,
-                             noun="frames")  # fmt: skip
-    settings = Settings.from_clip(loaded, size=size, camera=tuple(camera) if camera else None,
-                                  show_time=show_time or None, joints=False if no_joints else None)  # fmt: skip
+    loaded, grid, rate, settings = _render_setup(clip, WRITERS["gif"], fps, size, start, end, camera, max_frames,
+                                                 show_time, no_joints, animation, rate_note=fmt == "gif")  # fmt: skip
     if fmt == "png":
         scene = build_scene(loaded, grid.all(), settings)  # the view fitted to the whole motion, as for files
         buffer = io.BytesIO()

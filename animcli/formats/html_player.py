@@ -66,8 +66,7 @@ def payload(scene: Scene, fps: float, keys: list[float]) -> dict[str, Any]:
         if it.fill:
             entry["f"] = it.fill
         if it.radius is not None:
-            entry["rad"] = _encode(np.asarray(it.radius, dtype=np.float64).reshape(-1, 1, 1).repeat(3, axis=2),
-                                   np.zeros(3), quantum, 1)  # fmt: skip
+            entry["rad"] = _encode(np.asarray(it.radius, dtype=np.float64).reshape(-1, 1, 1), np.zeros(1), quantum, 1)
         if it.normal is not None:  # box faces come six at a time: the box's centre gives the normal
             if faces == 0 or it.joint != last_joint:
                 group, faces = group + 1, 0

@@ -11,15 +11,14 @@ renamed when ffmpeg has finished, so a failed or interrupted render leaves nothi
 
 from __future__ import annotations
 
-import contextlib
 import importlib.util
 import os
-import tempfile
 from collections.abc import Callable
 
 import numpy as np
 
 from ..errors import OutputError
+from ..output.atomic import atomic_path
 from ..output.posed import hex_rgb
 from ..output.render import frames
 from ..output.scene import Scene
@@ -48,40 +47,33 @@ def write(scene: Scene, path: str, fps: float, progress: Progress | None = None,
     """A video of the scene at ``fps`` frames a second; ``quality`` is the CRF (lower is better;
     default 20 for H.264, 32 for VP9)."""
     require()
-    import imageio_ffmpeg
-
     suffix = os.path.splitext(path)[1].lower()
     codec, crf, options = CODECS[suffix]
+    try:
+        with atomic_path(path, suffix) as tmp:
+            _encode(scene, tmp, fps, progress, codec, quality if quality is not None else crf, options)
+    except RuntimeError as exc:  # ffmpeg refused or failed (atomic_path reports OSError itself)
+        raise OutputError(f"{path}: the video encoder failed: {exc}") from None
+
+
+def _encode(scene: Scene, tmp: str, fps: float, progress: Progress | None, codec: str, crf: int,
+            options: list[str]) -> None:  # fmt: skip
+    """Stream the scene's frames through ffmpeg into ``tmp``, padded to even sizes."""
+    import imageio_ffmpeg
+
     width, height = scene.size
     even = (width + width % 2, height + height % 2)
     background = np.array(hex_rgb(scene.background), dtype=np.uint8)
-    folder = os.path.dirname(os.path.abspath(path))
-    if not os.path.isdir(folder):
-        raise OutputError(f"{path}: folder {folder} does not exist")
-    fd, tmp = tempfile.mkstemp(prefix=".animcli-", suffix=suffix, dir=folder)
-    os.close(fd)
-    try:
-        writer = imageio_ffmpeg.write_frames(
-            tmp, even, fps=fps, codec=codec, pix_fmt_in="rgb24", pix_fmt_out="yuv420p", quality=None,
-            macro_block_size=1, ffmpeg_log_level="error", output_params=["-crf", str(quality if quality is not None
-                                                                                   else crf), *options],
-        )  # fmt: skip
-        writer.send(None)  # start ffmpeg
-        padded = np.empty((even[1], even[0], 3), dtype=np.uint8)
-        padded[:] = background
-        for k, frame in enumerate(frames(scene, VIDEO_SUPERSAMPLE)):
-            padded[:height, :width] = np.asarray(frame)
-            writer.send(padded)
-            if progress:
-                progress(k + 1, scene.frames)
-        writer.close()
-        mask = os.umask(0)
-        os.umask(mask)
-        os.chmod(tmp, 0o666 & ~mask)
-        os.replace(tmp, path)
-    except BaseException as exc:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        if isinstance(exc, OSError | RuntimeError) and not isinstance(exc, OutputError):
-            raise OutputError(f"{path}: the video encoder failed: {exc}") from None
-        raise
+    writer = imageio_ffmpeg.write_frames(
+        tmp, even, fps=fps, codec=codec, pix_fmt_in="rgb24", pix_fmt_out="yuv420p", quality=None,
+        macro_block_size=1, ffmpeg_log_level="error", output_params=["-crf", str(crf), *options],
+    )  # fmt: skip
+    writer.send(None)  # start ffmpeg
+    padded = np.empty((even[1], even[0], 3), dtype=np.uint8)
+    padded[:] = background
+    for k, frame in enumerate(frames(scene, VIDEO_SUPERSAMPLE)):
+        padded[:height, :width] = np.asarray(frame)
+        writer.send(padded)
+        if progress:
+            progress(k + 1, scene.frames)
+    writer.close()

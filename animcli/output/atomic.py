@@ -9,7 +9,7 @@ from typing import IO
 
 from ..errors import OutputError
 
-__all__ = ["OutputError", "atomic_file", "same_file"]
+__all__ = ["OutputError", "atomic_file", "atomic_path", "same_file"]
 
 
 @contextlib.contextmanager
@@ -19,19 +19,28 @@ def atomic_file(path: str, mode: str = "w") -> Iterator[IO]:
     On any failure (an exception, Ctrl-C) the temporary file is removed and an existing
     ``path`` is left untouched.
     """
+    with atomic_path(path) as tmp:
+        stream: IO = open(tmp, mode) if "b" in mode else open(tmp, mode, newline="", encoding="utf-8")
+        with stream as fh:
+            yield fh
+
+
+@contextlib.contextmanager
+def atomic_path(path: str, suffix: str = ".tmp") -> Iterator[str]:
+    """A temporary file's path beside ``path`` (ending in ``suffix``, for tools that tell a format
+    by it), renamed over ``path`` only when the block succeeds; removed on any failure."""
     import tempfile  # only commands that write files pay for it
 
     folder = os.path.dirname(os.path.abspath(path))
     if not os.path.isdir(folder):
         raise OutputError(f"{path}: folder {folder} does not exist")
     try:
-        fd, tmp = tempfile.mkstemp(prefix=".animcli-", suffix=".tmp", dir=folder)
+        fd, tmp = tempfile.mkstemp(prefix=".animcli-", suffix=suffix, dir=folder)
+        os.close(fd)
     except OSError as exc:
         raise OutputError(f"{path}: cannot write: {exc.strerror or exc}") from None
     try:
-        stream: IO = os.fdopen(fd, mode) if "b" in mode else os.fdopen(fd, mode, newline="", encoding="utf-8")
-        with stream as fh:
-            yield fh
+        yield tmp
         try:
             mask = os.umask(0)
             os.umask(mask)

@@ -223,7 +223,7 @@ def _reduced(curve: ScalarChannel | RotationChannel, frames: Array, bound: float
         for lo, hi, step in runs:
             sl = slice(lo, hi + 1)
             if step:
-                parts.append(_step_keys(curve, t[lo], t[hi], v))
+                parts.append(_step_keys(curve, t[lo], t[hi]))
             elif method == "linear":
                 beat = None if best is None else len(best.times) - sum(len(p.times) - 1 for p in parts)
                 got = _linear_keys(t[sl], v[sl], keyable[sl], bound, rotation, beat)
@@ -272,7 +272,7 @@ def _runs(curve: ScalarChannel | RotationChannel, t: Array) -> list[tuple[int, i
     return runs
 
 
-def _step_keys(curve: ScalarChannel | RotationChannel, t0: float, t1: float, v: Array) -> _Keys:
+def _step_keys(curve: ScalarChannel | RotationChannel, t0: float, t1: float) -> _Keys:
     """The source's own step keys from ``t0`` up to ``t1``."""
     times = curve.times
     pick = np.flatnonzero((times >= t0) & (times <= t1))

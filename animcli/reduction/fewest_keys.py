@@ -46,30 +46,7 @@ def fewest_linear_keys(t: Array, v: Array, bound: float, beat: int | None = None
     if n <= 2:
         return np.arange(n, dtype=np.intp)
     eps = bound * SAFETY
-    bases = np.arange(n - 1, dtype=np.intp)
-    reach = np.arange(1, n + 1, dtype=np.intp)
-    reach[-1] = n - 1
-    lo = np.full((n - 1, v.shape[1]), -np.inf)
-    hi = np.full((n - 1, v.shape[1]), np.inf)
-    offset = 1
-    while len(bases):
-        ends = bases + offset
-        inside = ends < n
-        if not inside.all():
-            bases, lo, hi, ends = bases[inside], lo[inside], hi[inside], ends[inside]
-            if not len(bases):
-                break
-        dt = (t[ends] - t[bases])[:, None]
-        rise = v[ends] - v[bases]
-        slope = rise / dt
-        ok = np.all((slope >= lo) & (slope <= hi), axis=1)
-        reach[bases[ok]] = ends[ok]
-        np.maximum(lo, (rise - eps) / dt, out=lo)
-        np.minimum(hi, (rise + eps) / dt, out=hi)
-        alive = np.all(lo <= hi, axis=1)
-        if not alive.all():
-            bases, lo, hi = bases[alive], lo[alive], hi[alive]
-        offset += 1
+    reach = _cone_reach(t, lambda a, b: v[b] - v[a], eps, v.shape[1])
     if beat is not None and _layers(reach) > beat:
         return None
     return _fewest(reach, lambda a, b: lines_hold(t, v, a, b, eps))
@@ -100,12 +77,24 @@ def fewest_slerp_keys(t: Array, q: Array, bound: float, beat: int | None = None)
 def _reach_limit(t: Array, q: Array, eps: float) -> Index:
     """Per sample ``a``, a ``b`` beyond which no arc from ``a`` can hold: slerp turns at a constant
     rate, so the angle from ``a`` to each sample between must be within ``eps`` of rate × time."""
+
+    def angle(a: Index, b: Index) -> Array:
+        return (2 * np.arccos(np.minimum(np.abs(np.einsum("ij,ij->i", q[a], q[b])), 1.0)))[:, None]
+
+    return _cone_reach(t, angle, eps, 1)
+
+
+def _cone_reach(t: Array, rise: Callable[[Index, Index], Array], eps: float, width: int) -> Index:
+    """Per sample ``a``, the farthest ``b`` whose rate ``rise(a, b) / (t_b - t_a)`` (``(P, width)``)
+    lies, for every component, within the cone of rates that keeps ``rise`` within ``eps`` of a
+    straight line at every sample between (the last sample reaches itself). One sweep over the
+    offset ``b - a``, vectorised over every ``a``; an ``a`` leaves the sweep when its cone is empty."""
     n = len(t)
     bases = np.arange(n - 1, dtype=np.intp)
-    limit = np.arange(1, n + 1, dtype=np.intp)
-    limit[-1] = n - 1
-    lo = np.full(n - 1, -np.inf)
-    hi = np.full(n - 1, np.inf)
+    reach = np.arange(1, n + 1, dtype=np.intp)
+    reach[-1] = n - 1
+    lo = np.full((n - 1, width), -np.inf)
+    hi = np.full((n - 1, width), np.inf)
     offset = 1
     while len(bases):
         ends = bases + offset
@@ -114,18 +103,18 @@ def _reach_limit(t: Array, q: Array, eps: float) -> Index:
             bases, lo, hi, ends = bases[inside], lo[inside], hi[inside], ends[inside]
             if not len(bases):
                 break
-        dt = t[ends] - t[bases]
-        angle = 2 * np.arccos(np.minimum(np.abs(np.einsum("ij,ij->i", q[bases], q[ends])), 1.0))
-        rate = angle / dt
-        ok = (rate >= lo) & (rate <= hi)
-        limit[bases[ok]] = ends[ok]
-        np.maximum(lo, (angle - eps) / dt, out=lo)
-        np.minimum(hi, (angle + eps) / dt, out=hi)
-        alive = lo <= hi
+        dt = (t[ends] - t[bases])[:, None]
+        r = rise(bases, ends)
+        slope = r / dt
+        ok = np.all((slope >= lo) & (slope <= hi), axis=1)
+        reach[bases[ok]] = ends[ok]
+        np.maximum(lo, (r - eps) / dt, out=lo)
+        np.minimum(hi, (r + eps) / dt, out=hi)
+        alive = np.all(lo <= hi, axis=1)
         if not alive.all():
             bases, lo, hi = bases[alive], lo[alive], hi[alive]
         offset += 1
-    return limit
+    return reach
 
 
 def _farthest(limit: Index, holds: Holds, probe: Holds | None = None) -> Index:
