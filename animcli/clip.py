@@ -20,6 +20,7 @@ if TYPE_CHECKING:
 
 Array = NDArray[np.float64]
 PATH_PARTS = ("orientation", "heading")  # what a skeleton may take from a path besides its position
+FK_BLOCK = 1024  # samples per block of joint_positions
 NAME_RE = re.compile(r"[A-Za-z_][A-Za-z0-9_-]*\Z")  # channel and joint names: safe as column names
 _UNSAFE = re.compile(r"[^A-Za-z0-9_-]")
 
@@ -117,10 +118,10 @@ class Clip:
                 raise ValueError(f"bad channel name {key!r}: letters, digits, _ and -, starting with a letter or _; "
                                  "'t' is reserved")  # fmt: skip
             if isinstance(curve, RotationChannel):
-                built[key] = Channel(key, "rotation", curve, 4, curve.times, list(curve.modes))
+                built[key] = Channel(key, "rotation", curve, 4, curve.times, curve.modes)
             elif isinstance(curve, ScalarChannel):
                 kind = "vector" if curve.vector else "scalar"
-                built[key] = Channel(key, kind, curve, curve.values.shape[1], curve.times, list(curve.modes))
+                built[key] = Channel(key, kind, curve, curve.values.shape[1], curve.times, curve.modes)
             else:
                 raise ValueError(f"channel {key!r} is a {type(curve).__name__}, not a ScalarChannel or RotationChannel")
         first = min(float(c.key_times[0]) for c in built.values())
@@ -157,11 +158,18 @@ class Clip:
         if self.skeleton is None:
             raise ValueError("the clip has no skeleton")
         t = np.asarray(times, dtype=np.float64).reshape(-1)
-        used = self.skeleton.channels_used()
-        scale = np.pi / 180 if self.units == "degrees" else 1.0
-        poses = self.skeleton.poses(self.sample(t, sorted(used)), len(t), scale)
-        dim = self.skeleton.dim
-        return {j.name: p.origin()[:, :dim] for j, p in zip(self.skeleton.joints, poses, strict=True)}
+        used = sorted(self.skeleton.channels_used())
+        joints, dim = self.skeleton.joints, self.skeleton.dim
+        out = {j.name: np.empty((len(t), dim)) for j in joints}
+        # block by block, so the samples and every joint's transform are held for one block only
+        for a in range(0, len(t), FK_BLOCK):
+            block = t[a : a + FK_BLOCK]
+            poses = self.skeleton.poses(self.sample(block, used), len(block), self.angle_scale)
+            for j, p in zip(joints, poses, strict=True):
+                rows = out[j.name][a : a + len(block)]
+                for i in range(dim):
+                    rows[:, i] = p.t[i]
+        return out
 
     def derivative(self, times: ArrayLike, names: list[str] | None = None, angular: str = "world") -> dict[str, Array]:
         """Time derivatives: value units per second, or angular velocity ``(M, 3)`` in the clip's

@@ -306,16 +306,52 @@ def elementary_quat(axis: str, angle: Array) -> Array:
 
 
 def quat_from_euler(angles: ArrayLike, order: str, degrees: bool = False) -> Array:
-    """Quaternions ``(..., 4)`` from Euler angles ``(..., 3)`` in ``order`` (SciPy's spelling)."""
+    """Quaternions ``(..., 4)`` from Euler angles ``(..., 3)`` in ``order`` (SciPy's spelling).
+
+    The product of the three elementary turns is written out term by term, so only the
+    non-zero components are multiplied (about a dozen array products in all); the half-angle
+    cosines and sines come from one tangent each (a fraction of numpy's cosine and sine)."""
     check_euler_order(order)
     a = _f(angles)
-    if degrees:
-        a = np.deg2rad(a)
-    axes = order.lower()
-    q = [elementary_quat(axes[i], a[..., i]) for i in range(3)]
-    if order.isupper():
-        return quat_multiply(quat_multiply(q[0], q[1]), q[2])
-    return quat_multiply(quat_multiply(q[2], q[1]), q[0])
+    # each turn's half-angle cosine and sine from one tangent of its quarter angle, wrapped
+    # into [-π/2, π/2] (a whole turn more leaves the half-angle's cosine and sine as they are)
+    quarter = np.moveaxis(a, -1, 0) * (np.pi / 720.0 if degrees else 0.25)
+    if quarter.size and np.max(np.abs(quarter)) > 0.5 * np.pi:
+        quarter = np.remainder(quarter + 0.5 * np.pi, np.pi) - 0.5 * np.pi
+    cos, sin = cos_sin_of_double(quarter)
+    axes = [_AXIS_INDEX[ch] for ch in order.lower()]
+    turns = (0, 1, 2) if order.isupper() else (2, 1, 0)  # intrinsic: left to right
+    first = turns[0]
+    q: list[Array | None] = [cos[first], None, None, None]
+    q[1 + axes[first]] = sin[first]
+    for n in turns[1:]:
+        q = _times_turn(q, axes[n], cos[n], sin[n])
+    out = np.empty((*a.shape[:-1], 4))
+    for k in range(4):
+        out[..., k] = 0.0 if q[k] is None else q[k]
+    return out
+
+
+def _times_turn(p: list[Array | None], i: int, c: Array, s: Array) -> list[Array | None]:
+    """``p ⊗ (c, s·e_i)``: a quaternion given by components (``None`` where zero) times the turn
+    about axis ``i`` whose half-angle has cosine ``c`` and sine ``s``."""
+    j, k = (i + 1) % 3, (i + 2) % 3
+    pw, pi, pj, pk = p[0], p[1 + i], p[1 + j], p[1 + k]
+    out: list[Array | None] = [None] * 4
+    out[0] = _lin(c, pw, -1.0, s, pi)
+    out[1 + i] = _lin(c, pi, 1.0, s, pw)
+    out[1 + j] = _lin(c, pj, 1.0, s, pk)
+    out[1 + k] = _lin(c, pk, -1.0, s, pj)
+    return out
+
+
+def _lin(c: Array, a: Array | None, sign: float, s: Array, b: Array | None) -> Array | None:
+    """``c·a + sign·s·b`` where ``None`` stands for zero."""
+    if b is None:
+        return None if a is None else c * a
+    if a is None:
+        return s * b if sign > 0 else -(s * b)
+    return c * a + s * b if sign > 0 else c * a - s * b
 
 
 def euler_from_quat_gimbal(q: ArrayLike, order: str, degrees: bool = False) -> tuple[Array, NDArray[np.bool_]]:

@@ -159,6 +159,10 @@ def load_text_with(text: str, **options: str):  # type: ignore[no-untyped-def]
             lambda t: t.replace("0 0 0 0 0 0   30 1.5 0 0   45", "0 0 0 0 0 0   30 1.5 0 0"),
             "take.bvh:29:1: MOTION frame 0: expected 11 numbers, found 10",
         ),
+        (  # one number moved from frame 0 to frame 1: the total is right, the frames are not
+            lambda t: t.replace("0 0   45  ", "0 0  ").replace("10 90\t", "10 90 45\t"),
+            "take.bvh:29:1: MOTION frame 0: expected 11 numbers, found 10",
+        ),
         (
             lambda t: t.replace("CHANNELS 4 Xrotation", "CHANNELS 5 Xrotation"),
             "take.bvh:9:1: CHANNELS says 5 and lists 4",

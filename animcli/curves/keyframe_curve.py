@@ -48,16 +48,33 @@ def distinct(values: Sequence[Any]) -> list[Any]:
 
 
 def codes_of(values: Sequence[Any], names: Sequence[Any]) -> NDArray[np.intp]:
-    """``(len(values),)``: each entry's index in ``names``."""
+    """``(len(values),)``: each entry's index in ``names`` (a read-only broadcast, no memory per
+    entry, when there is one name)."""
     if len(names) == 1:
-        return np.zeros(len(values), dtype=np.intp)
+        return np.broadcast_to(np.intp(0), (len(values),))
     index = {name: i for i, name in enumerate(names)}
     return np.fromiter(map(index.__getitem__, values), dtype=np.intp, count=len(values))
 
 
+_uniform: dict[tuple[int, int], list[Any]] = {}  # the per-key lists of one repeated value, shared
+
+
+def uniform_list(value: Any, k: int) -> list[Any]:
+    """``[value] * k``, one list object for every curve of ``k`` keys with that value (a long
+    take's channels share their per-key modes, eases and options). Curves never change their
+    per-key lists in place."""
+    key = (k, id(value))  # the list holds the value, so its id is not reused while cached
+    found = _uniform.get(key)
+    if found is None:
+        if len(_uniform) > 32:
+            _uniform.clear()
+        found = _uniform[key] = [value] * k
+    return found
+
+
 def checked_modes(interp: str | Sequence[str], k: int, table: Mapping[str, Any], what: str) -> list[str]:
     """One mode name per key, each a key of ``table`` (``ValueError`` else)."""
-    modes = [interp] * k if isinstance(interp, str) else list(interp)
+    modes = uniform_list(interp, k) if isinstance(interp, str) else list(interp)
     if len(modes) != k:
         raise ValueError(f"expected {k} per-key modes, got {len(modes)}")
     for m in distinct(modes):
@@ -76,6 +93,21 @@ def bezier_params(options: Sequence[Mapping[str, Any]], nseg: int) -> Array:
         return np.tile(np.asarray(options[0].get("bezier", CSS_DEFAULT), dtype=np.float64), (nseg, 1))
     rows = [tuple(float(x) for x in options[j].get("bezier", CSS_DEFAULT)) for j in range(nseg)]
     return np.array(rows, dtype=np.float64).reshape(-1, 4)
+
+
+_last_lengths: list[Any] = [None, None]  # the key times last seen and their inverse segment lengths
+
+
+def _inverse_lengths(times: Array) -> Array:
+    """``1 / (t[i+1] - t[i])`` per segment (``[1]`` for one key). Channels built from one
+    read-only times array (an imported take's) share one result."""
+    if _last_lengths[0] is times:
+        return _last_lengths[1]  # type: ignore[no-any-return]
+    inv = 1.0 / np.diff(times) if len(times) > 1 else np.ones(1)
+    if not times.flags.writeable and times.base is None:
+        inv.flags.writeable = False
+        _last_lengths[:] = [times, inv]
+    return inv
 
 
 class KeyframeCurve:
@@ -97,10 +129,10 @@ class KeyframeCurve:
             raise ValueError(f"unknown extrapolation {extrapolate!r}; expected one of {', '.join(self.EXTRAPOLATION)}")
         self.extrapolate = extrapolate
         nseg = max(len(self.times) - 1, 1)
-        self._knots = self.times[:-1].copy() if len(self.times) > 1 else self.times.copy()
-        self._inv_length = 1.0 / np.diff(self.times) if len(self.times) > 1 else np.ones(nseg)
+        self._knots = self.times[:-1] if len(self.times) > 1 else self.times
+        self._inv_length = _inverse_lengths(self.times)
         self._ease_names: list[str] = []
-        self._ease_codes = np.full(nseg, -1, dtype=np.intp)
+        self._ease_codes = np.broadcast_to(np.intp(-1), (nseg,))
         self._css_source: Sequence[Mapping[str, Any]] = ()  # the keys' options, read by _css when needed
         self._css_cache: Array | None = None
 
@@ -166,8 +198,12 @@ class KeyframeCurve:
         segment_eases = distinct(eases[:-1])
         self._ease_names = sorted(e for e in segment_eases if e is not None)
         order = [self._ease_names.index(e) if e is not None else -1 for e in segment_eases]
-        self._ease_codes = np.array(order, dtype=np.intp)[codes_of(eases[:-1], segment_eases)] if nseg > 0 \
-            else np.zeros(0, dtype=np.intp)  # fmt: skip
+        if nseg <= 0:
+            self._ease_codes = np.zeros(0, dtype=np.intp)
+        elif len(order) == 1:  # one easing (or none) everywhere: no array per segment
+            self._ease_codes = np.broadcast_to(np.intp(order[0]), (nseg,))
+        else:
+            self._ease_codes = np.array(order, dtype=np.intp)[codes_of(eases[:-1], segment_eases)]
         self._css_source, self._css_cache = options, None
 
     @property

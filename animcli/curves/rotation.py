@@ -15,7 +15,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .. import rotations as rot
-from .keyframe_curve import NO_OPTIONS, KeyframeCurve, checked_modes, codes_of, distinct
+from .keyframe_curve import NO_OPTIONS, KeyframeCurve, checked_modes, codes_of, distinct, uniform_list
 from .rotation_modes import ROTATION_MODE_TABLE, ROTATION_MODES, TWO_PI, Euler, Mode, catmull_rom_tangents
 from .timeline import ROTATION_EXTRAPOLATION, Segments, pin_ends, segments
 
@@ -31,7 +31,9 @@ class RotationChannel(KeyframeCurve):
     segment or a list per key; ``options`` may give per-key ``bezier: [x1, y1, x2, y2]`` for a
     ``cubic-bezier`` ease. ``order`` is the Euler order used by the ``euler`` mode and
     ``euler_keys (K, 3)`` (radians, NaN rows where a key was not written as Euler angles in
-    that order) keeps written angles. ``shortest`` makes neighbouring keys sign-continuous.
+    that order) keeps written angles, or ``euler_degrees`` the same in degrees (converted when
+    used). ``shortest`` makes neighbouring keys sign-continuous. ``unit`` says the quaternions
+    are already of unit length (made so by a conversion), so they are not normalised again.
     ``sample(t)`` gives quaternions ``t.shape + (4,)``; ``sample(t, order=1)`` world-frame
     angular velocity ``t.shape + (3,)`` in radians per second.
 
@@ -54,6 +56,8 @@ class RotationChannel(KeyframeCurve):
         order: str = "ZYX",
         euler_keys: ArrayLike | None = None,
         options: Sequence[Mapping[str, Any]] | None = None,
+        euler_degrees: ArrayLike | None = None,
+        unit: bool = False,
     ) -> None:
         super().__init__(times, extrapolate)
         t = self.times
@@ -63,29 +67,43 @@ class RotationChannel(KeyframeCurve):
         if not np.all(np.isfinite(q)):
             raise ValueError("quaternions must be finite")
         rot.check_euler_order(order)
-        q = rot.quat_normalize(q)
+        if not unit:
+            q = rot.quat_normalize(q)
         written = q
         if shortest:
             q = rot.quat_shortest_path(q)
+            if np.array_equal(q, written):
+                q = written  # no key flipped: one array serves both (a long take's memory halved)
         k = len(t)
         self.quats, self.order = q, order
         self.written = written  # the keys with their written signs (unit length)
         self.modes = checked_modes(interp, k, ROTATION_MODE_TABLE, "rotation interpolation")
-        eases = [ease] * k if ease is None or isinstance(ease, str) else list(ease)
+        eases = uniform_list(ease, k) if ease is None or isinstance(ease, str) else list(ease)
         if len(eases) != k:
             raise ValueError("per-key ease lists must have one entry per key")
         self.eases = eases
-        opts = list(options) if options else [NO_OPTIONS] * k
+        opts = list(options) if options else uniform_list(NO_OPTIONS, k)
         ek = None if euler_keys is None else np.asarray(euler_keys, dtype=np.float64)
-        self.shortest, self.euler_keys, self.options = shortest, ek, opts
+        self._euler_keys = ek
+        self._euler_degrees = None if euler_degrees is None else np.asarray(euler_degrees, dtype=np.float64)
+        self.shortest, self.options = shortest, opts
         self._set_eases(eases, opts)
         self._math: dict[str, Mode] = {}  # each mode's per-key work, done once when first sampled
-        self._codes = np.zeros(max(k - 1, 0), dtype=np.intp)
+        self._codes: NDArray[np.intp] = np.zeros(0, dtype=np.intp)
         self._names: list[str] = []
         if k > 1:
             self._names = sorted(distinct(self.modes[:-1]))
             self._codes = codes_of(self.modes[:-1], self._names)
         self._on_arc = all(ROTATION_MODE_TABLE[n].on_arc for n in self._names)
+
+    @property
+    def euler_keys(self) -> Array | None:
+        """The written Euler keys ``(K, 3)`` in radians (NaN rows where a key was not written in
+        ``order``), or ``None``; kept in degrees when given so (``euler_degrees``) and converted
+        when asked for, so a long take holds its angles once."""
+        if self._euler_keys is None and self._euler_degrees is not None:
+            return np.deg2rad(self._euler_degrees)
+        return self._euler_keys
 
     def _mode(self, name: str) -> Mode:
         """The segment math of mode ``name`` for these keys (built on first use)."""
@@ -102,7 +120,8 @@ class RotationChannel(KeyframeCurve):
     def with_mode(self, interp: str) -> RotationChannel:
         """The same keys, easing and extrapolation, interpolated by another mode."""
         return RotationChannel(self.times, self.quats, interp, self.extrapolate, self.shortest, self.eases,
-                               self.order, self.euler_keys, self.options)  # fmt: skip
+                               self.order, self._euler_keys, self.options, self._euler_degrees,
+                               unit=True)  # fmt: skip
 
     # -- evaluation -------------------------------------------------------------------------
 

@@ -19,7 +19,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from . import slopes as slope_rules
 from .easing import css_cubic_bezier, ease
-from .keyframe_curve import NO_OPTIONS, KeyframeCurve, checked_modes, codes_of, distinct
+from .keyframe_curve import NO_OPTIONS, KeyframeCurve, checked_modes, codes_of, distinct, uniform_list
 from .scalar_modes import CUBIC_MODES, SCALAR_MODE_TABLE, SCALAR_MODES
 from .timeline import SCALAR_EXTRAPOLATION, Segments, pin_ends, segments
 
@@ -245,6 +245,6 @@ def _own_options(options: Sequence[Mapping[str, Any]] | None, k: int) -> list[Ma
     """The curve's own read-only copy of per-key options: one copy per distinct mapping, so keys
     that share options (a long imported channel) share one object."""
     if not options:
-        return [NO_OPTIONS] * k
+        return uniform_list(NO_OPTIONS, k)
     copies: dict[int, Mapping[str, Any]] = {}
     return [copies.get(id(o)) or copies.setdefault(id(o), MappingProxyType(dict(o))) for o in options]

@@ -11,7 +11,7 @@ taken as exactly ``1/N`` (fps ``N``). Joint names are sanitised as glTF node nam
 
 from __future__ import annotations
 
-import warnings
+import re
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -22,6 +22,7 @@ from ..clip import Clip, channel_names
 from ..curves.rotation import RotationChannel
 from ..curves.scalar import ScalarChannel
 from ..errors import ClipError
+from ..number_parse import parse_rows
 from ..skeleton import Joint, Rotate, Shape, Skeleton
 
 Array = NDArray[np.float64]
@@ -68,8 +69,13 @@ class _Lines:
                         line=len(self.lines))  # fmt: skip
 
 
-def parse(text: str, source: str) -> tuple[list[BvhJoint], Array, float]:
-    """``(joints in file order, frames (F, channels), frame time)``; ``ClipError`` with the line."""
+def parse(data: bytes, source: str) -> tuple[list[BvhJoint], Array, float]:
+    """``(joints in file order, frames (F, channels), frame time)``; ``ClipError`` with the line.
+
+    Only the text up to the ``Frame Time`` line is decoded and split into lines; the frames
+    are parsed from the bytes after it (:func:`~animcli.number_parse.parse_rows`)."""
+    head_end = _head_end(data)
+    text = _decode(data[:head_end])
     lines = _Lines(text, source)
     words = lines.next()
     if words[0].upper() != "HIERARCHY":
@@ -148,8 +154,34 @@ def parse(text: str, source: str) -> tuple[list[BvhJoint], Array, float]:
     frame_time = float(_floats(time_words[2:], lines)[0])
     if not frame_time > 0:
         raise lines.error(f"Frame Time must be positive, found {frame_time:g}")
-    frames = _motion(lines, count, columns)
+    frames = _motion(lines, data, head_end, count, columns)
     return joints, frames, frame_time
+
+
+_MOTION = re.compile(rb"^[ \t]*MOTION[ \t]*\r?$", re.MULTILINE | re.IGNORECASE)
+
+
+def _head_end(data: bytes) -> int:
+    """Where the frames begin: just after the second non-blank line after ``MOTION`` (the whole
+    file when there is no such place, so the hierarchy's reader reports what is missing)."""
+    found = _MOTION.search(data)
+    if not found:
+        return len(data)
+    at, seen = found.end(), 0
+    while seen < 2:
+        stop = data.find(b"\n", at + 1)
+        if stop < 0:
+            return len(data)
+        seen += bool(data[at + 1 : stop].strip())
+        at = stop
+    return at + 1
+
+
+def _decode(data: bytes) -> str:
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError:
+        return data.decode("latin-1")
 
 
 def _floats(words: list[str], lines: _Lines) -> Array:
@@ -162,18 +194,16 @@ def _floats(words: list[str], lines: _Lines) -> Array:
     return values
 
 
-def _motion(lines: _Lines, count: int, columns: int) -> Array:
-    """The frames ``(count, columns)``, parsed in C; a bad frame is found line by line."""
-    first = lines.i
-    body = "\n".join(lines.lines[first:])
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        try:
-            values = np.fromstring(body, sep=" ")
-        except (ValueError, DeprecationWarning):
-            values = None
-    if values is not None and len(values) == count * columns and np.all(np.isfinite(values)):
-        return values.reshape(count, columns)
+def _motion(lines: _Lines, data: bytes, start: int, count: int, columns: int) -> Array:
+    """The frames ``(count, columns)`` from ``data[start:]``, the bytes after the ``Frame Time``
+    line; a bad frame is found line by line."""
+    parsed = parse_rows(data, count * columns, start)
+    if parsed is not None:
+        values, per_line = parsed
+        if len(per_line) == count and np.all(per_line == columns) and np.all(np.isfinite(values)):
+            return values.reshape(count, columns)
+    first = len(lines.lines)
+    lines.lines += _decode(data[start:]).splitlines()
     # locate the first frame line that is wrong
     frame = 0
     for k in range(first, len(lines.lines)):
@@ -209,15 +239,12 @@ def read(data: bytes, source: str, bvh_offsets: str = "replace") -> Clip:
     """The clip of a BVH file (``bvh_offsets``: ``replace`` or ``add`` for position channels)."""
     if bvh_offsets not in ("replace", "add"):
         raise ClipError(f"bvh_offsets is 'replace' or 'add', found {bvh_offsets!r}", file=source)
-    try:
-        text = data.decode("utf-8-sig")
-    except UnicodeDecodeError:
-        text = data.decode("latin-1")
-    joints, frames, frame_time = parse(text, source)
+    joints, frames, frame_time = parse(data, source)
     fps, frame_time = frame_rate(frame_time)
     names = channel_names([j.name for j in joints], "joint")
     # frame k at k / fps when the rate is a whole number (as sample grids place their times)
     times = np.arange(len(frames)) / fps if fps == round(fps) else np.arange(len(frames)) * frame_time
+    times.flags.writeable = False  # shared by every channel (and so their segment lengths)
     curves: dict[str, ScalarChannel | RotationChannel] = {}
     skeleton: list[Joint] = []
     written: dict[str, tuple[str, Array]] = {}  # rotation channels: their order and the file's degrees
@@ -237,12 +264,11 @@ def read(data: bytes, source: str, bvh_offsets: str = "replace") -> Clip:
         if order:
             if len(set(order)) != len(order):
                 raise ClipError(f"joint {j.name!r} lists a rotation axis twice ({order})", file=source)
-            angles = np.stack([frames[:, cols[f"{a}rotation"]] for a in order], axis=1)
             full = order + "".join(a for a in "ZXY" if a not in order)  # missing axes turn by 0
-            angles = np.hstack((angles, np.zeros((len(frames), 3 - len(order)))))
-            radians = np.deg2rad(angles)
-            q = rot.quat_from_euler(radians, full)
-            curves[f"{name}_rotation"] = RotationChannel(times, q, "slerp", order=full, euler_keys=radians)
+            angles = _angles(frames, [cols[f"{a}rotation"] for a in order])
+            q = rot.quat_from_euler(angles, full, degrees=True)
+            curves[f"{name}_rotation"] = RotationChannel(times, q, "slerp", order=full, euler_degrees=angles,
+                                                         unit=True)  # fmt: skip
             written[f"{name}_rotation"] = (full, angles)
             rotate = Rotate("channel", channel=f"{name}_rotation")
         shapes = [Shape("polyline", points=np.array([[0.0, 0.0, 0.0], tip])) for tip in
@@ -257,6 +283,17 @@ def read(data: bytes, source: str, bvh_offsets: str = "replace") -> Clip:
         clip.rotation_info[name] = _info(full)
         clip.channels[name].written_angles = angles  # the file's own degrees, in the joint's order
     return clip
+
+
+def _angles(frames: Array, columns: list[int]) -> Array:
+    """A joint's rotation angles ``(F, 3)`` in degrees: a view of the frames when its three
+    rotation channels are neighbours in order (the usual case), else a copy padded with zeros."""
+    c = columns[0]
+    if columns == [c, c + 1, c + 2]:
+        return frames[:, c : c + 3]
+    out = np.zeros((len(frames), 3))
+    out[:, : len(columns)] = frames[:, columns]
+    return out
 
 
 def _info(order: str):  # type: ignore[no-untyped-def]

@@ -4,7 +4,7 @@ Large clips are mostly numbers: a columnar list ``t: [0, 0.033, ...]`` or ``eule
 (a *block*), or thousands of key lines of one shape such as ``- [0.5, 1.25]`` or
 ``- {t: 0.5, quat: [1, 0, 0, 0]}`` (a *run*). Building a YAML event and a node for every number
 is what made such clips slow. :func:`substitute` finds them with byte-level scans, parses their
-numbers in C (``numpy.fromstring``), and puts a short placeholder scalar in their place, padded
+numbers in C (:func:`~animcli.number_parse.parse_numbers`), and puts a short placeholder scalar in their place, padded
 so every line and column after it stays where it was. The composer then turns each placeholder
 into a :class:`NumbersNode` (a block) or a :class:`RowsNode` (a run inside its block sequence).
 
@@ -19,13 +19,14 @@ from __future__ import annotations
 
 import itertools
 import re
-import warnings
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 import yaml
+
+from ..number_parse import parse_numbers
 
 TOKEN_PREFIX = "_animcli_numbers_"
 MIN_BLOCK = 40  # characters: shorter lists are cheaper through YAML than through a placeholder
@@ -61,12 +62,7 @@ _LIST_TOKEN = _Lazy(r"[\[\],]|[^\s\[\],]+")
 def _numbers(data: bytes) -> np.ndarray | None:
     """The numbers of ``data`` (separated by anything but number characters), parsed in C and
     correctly rounded as ``float`` would; ``None`` when one is no number."""
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        try:
-            return np.fromstring(data.translate(_TO_NUMBERS), sep=" ")  # type: ignore[no-any-return]
-        except (ValueError, DeprecationWarning):
-            return None
+    return parse_numbers(data.translate(_TO_NUMBERS))
 
 
 # --- blocks: one flow list of numbers ---------------------------------------------------------

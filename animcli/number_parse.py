@@ -1,0 +1,207 @@
+"""Numbers from text, fast and correctly rounded: whitespace-separated decimals to float64.
+
+``numpy.fromstring`` parses about five million numbers a second here. Most long numeric text
+(mocap frames, columns of keys) is plain decimals such as ``-12.3456``: for those the digits are
+read as one integer (the point removed, parsed by numpy's C integer reader at about four times
+the speed) and divided by ``10**k``. While the integer is below 2**53 and ``k <= 22`` both
+operands are exact, so the one IEEE division is the correctly rounded value, the same double
+``float()`` gives (Clinger's fast path). Anything else (exponents, 17 or more digits, ``inf``) is
+parsed by ``numpy.fromstring``. Text is parsed in blocks of about a megabyte, so the
+temporaries stay small whatever the file's size.
+"""
+
+from __future__ import annotations
+
+import re
+import warnings
+from collections.abc import Iterator
+
+import numpy as np
+from numpy.typing import NDArray
+
+Array = NDArray[np.float64]
+BLOCK = 1 << 20  # bytes parsed at a time
+_EXACT = 2**53  # integers below this are exact doubles
+_POW10 = 10.0 ** np.arange(23)  # exact doubles up to 1e22
+_PLAIN_BYTES = b"0123456789.+- \t\r\n"  # the bytes of plain decimals and the spaces between them
+_BREAK = re.compile(rb"[ \t\r\n]")
+_NEWLINE = re.compile(rb"\n")
+
+
+def parse_numbers(data: bytes) -> Array | None:
+    """The whitespace-separated numbers of ``data`` as ``(N,)`` float64, each correctly rounded
+    (as ``float()`` rounds it, ``-0`` kept negative); ``None`` when a token is no number."""
+    parts = []
+    for block in _blocks(data, _BREAK):
+        parsed = _parse_block(block)
+        if parsed is None:
+            return None
+        parts.append(parsed[0])
+    if len(parts) == 1:
+        return parts[0]
+    return np.concatenate(parts) if parts else np.zeros(0)
+
+
+def parse_rows(data: bytes, size: int, start: int = 0) -> tuple[Array, NDArray[np.intp]] | None:
+    """Lines of numbers from ``data[start:]`` (a table such as BVH's MOTION): ``(values (size,),
+    numbers on each line that has any)``, or ``None`` when a token is no number or there are not
+    ``size`` numbers. The values are written into one array as the blocks are parsed (no second
+    copy of anything large)."""
+    out = np.empty(size)
+    counts = []
+    at = 0
+    for block in _blocks(data, _NEWLINE, start):
+        parsed = _parse_block(block, with_ends=True)
+        if parsed is None:
+            return None
+        values, ends = parsed
+        if ends is None or at + len(values) > size:
+            return None
+        out[at : at + len(values)] = values
+        at += len(values)
+        text = np.frombuffer(block, dtype=np.uint8)
+        lines = np.append(np.flatnonzero(text == 10), len(text))
+        per_line = np.diff(np.searchsorted(ends, lines), prepend=0)
+        counts.append(per_line[per_line > 0])
+    if at != size:
+        return None
+    return out, np.concatenate(counts) if counts else np.zeros(0, dtype=np.intp)
+
+
+def _blocks(data: bytes, cut: re.Pattern[bytes], start: int = 0) -> Iterator[bytes]:
+    """``data[start:]`` in pieces of about ``BLOCK`` bytes, each ending just after a match of ``cut``."""
+    while start < len(data):
+        found = cut.search(data, min(start + BLOCK, len(data)))
+        stop = found.start() + 1 if found else len(data)
+        yield data[start:stop]
+        start = stop
+
+
+def _parse_block(data: bytes, with_ends: bool = False) -> tuple[Array, NDArray[np.intp] | None] | None:
+    """One block's numbers, and with ``with_ends`` the position of each one's last byte."""
+    fast = _plain_decimals(data)
+    if fast is not None:
+        return fast
+    values = _strtod(data)
+    if values is None:
+        return None
+    return values, _token_ends(np.frombuffer(data, dtype=np.uint8)) if with_ends else None
+
+
+def _strtod(data: bytes) -> Array | None:
+    """``numpy.fromstring``, which stops quietly at some bad tokens: its count is checked."""
+    tokens = len(_token_ends(np.frombuffer(data, dtype=np.uint8)))
+    if not tokens:
+        return np.zeros(0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        try:
+            values: Array = np.fromstring(data, sep=" ")
+        except (ValueError, DeprecationWarning):
+            return None
+    return values if len(values) == tokens else None
+
+
+def _token_ends(text: NDArray[np.uint8]) -> NDArray[np.intp]:
+    """The position of each whitespace-separated token's last byte."""
+    word = (text != 32) & (text != 10) & (text != 13) & (text != 9)
+    last = word.copy()
+    last[:-1] &= ~word[1:]
+    return np.flatnonzero(last)
+
+
+def _plain_decimals(data: bytes) -> tuple[Array, NDArray[np.intp]] | None:
+    """The numbers and each one's last byte when every token is a plain decimal (sign, digits, at
+    most one point, below 2**53 without the point and at most 22 digits after it); ``None``
+    otherwise."""
+    if not data or data.translate(None, _PLAIN_BYTES):
+        return None
+    text = np.frombuffer(data, dtype=np.uint8)
+    if not _signs_lead_digits(text):
+        return None
+    dots = np.flatnonzero(text == 46)
+    ends = _equal_places_ends(text, dots)
+    if ends is None:  # digits after the point differ from number to number: find each token
+        ends = _token_ends(text)
+        owner = np.searchsorted(ends, dots)  # the token each point is in
+        if len(dots) and np.any(np.diff(owner) == 0):
+            return None  # two points in one token
+        places = np.zeros(len(ends), dtype=np.intp)
+        places[owner] = ends[owner] - dots
+    else:
+        places = ends[0] - dots[0]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        try:
+            digits = np.fromstring(data.translate(None, b"."), dtype=np.int64, sep=" ")
+        except (ValueError, DeprecationWarning):
+            return None
+    if len(digits) != len(ends) or not len(digits):
+        return None
+    if np.max(places) > 22 or max(int(digits.max()), -int(digits.min())) >= _EXACT:
+        return None
+    values: Array = digits / _POW10[places]
+    zero = np.flatnonzero(digits == 0)
+    if len(zero):
+        values[zero[_negative(text, ends[zero])]] = -0.0
+    return values, ends
+
+
+def _is_digit(c: NDArray[np.uint8]) -> NDArray[np.bool_]:
+    return (c - np.uint8(48)) < 10  # type: ignore[no-any-return]
+
+
+def _signs_lead_digits(text: NDArray[np.uint8]) -> bool:
+    """Whether every sign starts a token and is followed by a digit or by a point and a digit
+    (numpy's integer reader would take ``-`` alone as 0 and ``- 6`` as -6)."""
+    signs = np.flatnonzero((text == 45) | (text == 43))
+    if not len(signs):
+        return True
+    n = len(text)
+    if signs[-1] + 1 >= n or (signs[0] > 0 and not np.all(text[signs[signs > 0] - 1] <= 32)):
+        return False  # only spaces and number bytes are left: <= 32 is a space
+    after = text[signs + 1]
+    ok = _is_digit(after)
+    if ok.all():
+        return True
+    point = np.flatnonzero(~ok)
+    at = signs[point] + 2
+    return bool(np.all(after[point] == 46) and np.all(at < n) and np.all(_is_digit(text[np.minimum(at, n - 1)])))
+
+
+def _equal_places_ends(text: NDArray[np.uint8], dots: NDArray[np.intp]) -> NDArray[np.intp] | None:
+    """Each token's last byte when every token holds one point followed by the same number of
+    digits (a fixed-point table): no token search needed. ``None`` when that is not so."""
+    if not len(dots):
+        return None
+    n = len(text)
+    k = 0
+    while dots[0] + k + 1 < n and 48 <= text[dots[0] + k + 1] <= 57:
+        k += 1
+    ends = dots + k
+    if ends[-1] >= n:
+        return None
+    for j in range(1, k + 1):
+        if not _is_digit(text[dots + j]).all():
+            return None
+    if not np.all(text[ends[:-1] + 1] <= 32) or (ends[-1] + 1 < n and text[ends[-1] + 1] > 32):
+        return None
+    # one point per token: a token without one would leave more tokens than points, which the
+    # count of parsed integers shows
+    return ends
+
+
+def _negative(text: NDArray[np.uint8], ends: NDArray[np.intp]) -> NDArray[np.bool_]:
+    """Which zero-valued tokens ending at ``ends`` are written with a minus sign: walk back over
+    their zeros and point to the byte before."""
+    at = ends.copy()
+    inside = np.ones(len(at), dtype=bool)
+    while True:
+        c = text[at]
+        inside &= (c == 48) | (c == 46)
+        if not inside.any():
+            break
+        at[inside] -= 1
+        inside &= at >= 0
+        at[at < 0] = 0
+    return text[at] == 45  # type: ignore[no-any-return]
