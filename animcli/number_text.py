@@ -1,20 +1,22 @@
 """Numbers to text, fast: shortest round-trip (``repr``) or fixed significant digits.
 
-CPython's shortest-repr formatting costs about twice a ``%.17g``; for long tables the rows
-of alternate blocks are formatted by one helper process (forked, so it starts in
-milliseconds) while this process samples and formats the others, so both cores work. Blocks
-come back in order, so output still streams.
+CPython's shortest-repr formatting (about a microsecond a number here) is nearly all the cost
+of a long table, so its blocks are formatted by two helper processes (forked, so they start in
+milliseconds) while this process samples the next blocks and writes the text. A few blocks are
+in flight at a time and come back in order, so output still streams in bounded memory.
 """
 
 from __future__ import annotations
 
+from collections import deque
 from collections.abc import Callable, Iterable, Iterator
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-PARALLEL_CELLS = 800_000  # numbers in the table below which a helper process is not worth starting
+PARALLEL_CELLS = 800_000  # numbers in the table below which helper processes are not worth starting
+HELPERS = 2  # formatting processes for a long table (formatting is nearly all of the work)
 
 
 def number_formatter(precision: int | None) -> Callable[[float], str]:
@@ -34,6 +36,9 @@ def format_block(block: NDArray[np.float64], sep: str, precision: int | None, ti
     rows = (block + 0.0).tolist()
     if not rows:
         return ""
+    if precision is None and len(rows[0]):
+        # the list's own repr is the rows' shortest round trips, in one C call
+        return repr(rows)[2:-2].replace("], [", "\n").replace(", ", sep) + "\n"
     if precision is None or not time_column or times_distinct(block[:, 0], precision):
         return "\n".join([sep.join(map(fmt, r)) for r in rows]) + "\n"
     rt = float.__repr__
@@ -63,15 +68,16 @@ def formatted_blocks(blocks: Iterable[NDArray[np.float64]], sep: str, precision:
         for block in blocks:
             yield format_block(block, sep, precision)
         return
-    with ctx.Pool(1) as pool:
-        it = iter(blocks)
-        for first in it:
-            second = next(it, None)
-            # the helper formats the second block of each pair while this process does the first
-            job = pool.apply_async(_format_task, ((second, sep, precision),)) if second is not None else None
-            yield format_block(first, sep, precision)
-            if job is not None:
-                yield job.get()
+    with ctx.Pool(HELPERS) as pool:
+        # the helpers format while this process samples the next blocks and writes the text;
+        # a few blocks in flight keep both busy and the memory bounded
+        pending: deque[Any] = deque()
+        for block in blocks:
+            pending.append(pool.apply_async(_format_task, ((block, sep, precision),)))
+            if len(pending) > HELPERS:
+                yield pending.popleft().get()
+        while pending:
+            yield pending.popleft().get()
 
 
 def _fork_context() -> Any:

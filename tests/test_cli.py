@@ -244,11 +244,14 @@ def test_debug_shows_traceback(tmp_path):
     assert r.returncode == 1 and "Traceback" in r.stderr
 
 
-def test_interpolate_does_not_import_matplotlib(clip_file):
+def test_interpolate_imports_only_what_it_needs(clip_file):
+    """Start-up: plotting, video, the reducer's process pool and other formats' readers stay unloaded."""
     code = (
         "import sys; from animcli.cli.main import main\n"
         "try:\n    main(['interpolate', sys.argv[1], '--samples', '2'])\nexcept SystemExit:\n    pass\n"
-        "assert 'matplotlib' not in sys.modules and 'imageio' not in sys.modules, 'heavy import'\n"
+        "heavy = {'matplotlib', 'imageio', 'multiprocessing', 'concurrent.futures', 'animcli.reduction.clip_reducer',\n"
+        "         'animcli.formats.bvh', 'animcli.formats.gltf'}\n"
+        "assert not heavy & set(sys.modules), sorted(heavy & set(sys.modules))\n"
     )
     p = subprocess.run([sys.executable, "-c", code, str(clip_file)], capture_output=True, text=True, timeout=60)
     assert p.returncode == 0, p.stderr

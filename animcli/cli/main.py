@@ -13,7 +13,7 @@ from ..clip import Clip
 from ..curves.rotation_modes import ROTATION_MODE_TABLE
 from ..curves.scalar_modes import SCALAR_MODE_TABLE
 from ..formats import READERS, writers
-from ..reduction.clip_reducer import INTERPS
+from ..reduction import INTERPS
 from ..rotation_forms import FORM_NAMES, ROTATION_FORM_TABLE, Representation
 from .common import (
     animation_option,

@@ -35,12 +35,12 @@ from ..clip import Channel, Clip
 from ..curves.rotation import RotationChannel
 from ..curves.scalar import ScalarChannel
 from ..curves.timeline import fold
+from . import INTERPS
 from .cubic_fit import fit_cubic_keys, split_points
 from .fewest_keys import SAFETY, fewest_linear_keys, fewest_slerp_keys, worst_between
 
 Array = NDArray[np.float64]
 Index = NDArray[np.intp]
-INTERPS = ("auto", "linear", "hermite")
 CHECKS_BETWEEN = 3  # check-grid points between neighbouring reference times
 PARALLEL_WORK = 200_000  # reference samples over all channels above which two processes share them
 PARALLEL_WORKERS = 2
