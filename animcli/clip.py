@@ -78,7 +78,7 @@ class Clip:
     render: dict[str, Any] = field(default_factory=dict)
     rotation_info: dict[str, Any] = field(default_factory=dict)
     contents: list[str] = field(default_factory=list)  # what else the source file holds (a glTF file's animations)
-    marks: dict[str, tuple[int, int]] = field(default_factory=dict)  # channel name -> its line and column in the file
+    marks: Mapping[str, tuple[int, int]] = field(default_factory=dict)  # channel name -> its line and column
 
     @property
     def angle_scale(self) -> float:

@@ -196,6 +196,22 @@ def test_json_gives_exactly_what_yaml_gives(text: str) -> None:
     assert fast == reference
 
 
+def test_a_json_clip_finds_no_position_until_one_is_asked_for(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Finding a JSON node's line walks the text (re-decoding what comes before it), so a clean
+    load must find none: done for every channel it made a 27 MB clip load in 7 s, not 2.5 s."""
+    from animcli.loader import json_nodes
+
+    walked: list[tuple[int, ...]] = []
+    original = json_nodes.Locator._offset
+    monkeypatch.setattr(json_nodes.Locator, "_offset", lambda self, path: walked.append(path) or original(self, path))
+    channels = {f"c{i}": {"keys": {"t": list(range(20)), "v": [float(j) for j in range(20)]}} for i in range(5)}
+    text = json.dumps({"channels": channels})
+    clip = loads(text, "c.json")
+    assert walked == []
+    assert clip.marks["c3"] == (1, text.index('"c3": ') + len('"c3": ') + 1)  # asked for: found then
+    assert len(walked) == 1
+
+
 def test_the_examples_are_read_as_arrays_and_match_nodes() -> None:
     """A test that the fast paths are taken at all: with the per-key reader disabled, the
     examples written for it still load."""

@@ -8,6 +8,7 @@ nothing else, whatever the input. It is the ``yaml`` reader of ``animcli.formats
 from __future__ import annotations
 
 import os
+from collections.abc import Iterator, Mapping
 from typing import Any
 
 import yaml
@@ -87,7 +88,7 @@ def _loads(raw: str | bytes, source: str) -> Clip:
         raise ctx.error(top["channels"], "channels", "no channels")
     warnings: list[ClipWarning] = []
     parsed: dict[str, ParsedChannel] = {}
-    marks: dict[str, tuple[int, int]] = {}
+    marks = ChannelMarks()
     for cname, cnode in chan_nodes.items():
         N.check_name(top["channels"], cname, ctx, f"channels.{cname}", "channel")
         if cname == "t":
@@ -97,7 +98,7 @@ def _loads(raw: str | bytes, source: str) -> Clip:
             raise ctx.error(cnode, f"channels.{cname}", f"{cname!r} is a channel's field, not a channel: indent it "
                             "under the channel's name (channels: {name: {" + cname + ": ...}})")  # fmt: skip
         parsed[cname] = parse_channel(cname, cnode, ctx, scale, warnings)
-        marks[cname] = (cnode.start_mark.line + 1, cnode.start_mark.column + 1)
+        marks.nodes[cname] = cnode
     first = min(float(p.channel.key_times[0]) for p in parsed.values())
     last = max(float(p.channel.key_times[-1]) for p in parsed.values())
     start = N.number(top["start"], ctx, "start") if "start" in top else first
@@ -135,3 +136,22 @@ def _loads(raw: str | bytes, source: str) -> Clip:
 
 
 __all__ = ["RotationInfo", "loads"]
+
+
+class ChannelMarks(Mapping[str, tuple[int, int]]):
+    """Each channel's 1-based line and column in its file, read from its node only when asked
+    (a JSON clip finds a node's position by walking the text, too slow to do for every channel
+    on every load)."""
+
+    def __init__(self) -> None:
+        self.nodes: dict[str, yaml.Node] = {}
+
+    def __getitem__(self, name: str) -> tuple[int, int]:
+        mark = self.nodes[name].start_mark
+        return mark.line + 1, mark.column + 1
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self.nodes)
+
+    def __len__(self) -> int:
+        return len(self.nodes)
