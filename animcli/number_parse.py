@@ -1,13 +1,13 @@
 """Numbers from text, fast and correctly rounded: whitespace-separated decimals to float64.
 
-``numpy.fromstring`` parses about five million numbers a second here. Most long numeric text
-(mocap frames, columns of keys) is plain decimals such as ``-12.3456``: for those the digits are
-read as one integer (the point removed, parsed by numpy's C integer reader at about four times
-the speed) and divided by ``10**k``. While the integer is below 2**53 and ``k <= 22`` both
-operands are exact, so the one IEEE division is the correctly rounded value, the same double
-``float()`` gives (Clinger's fast path). Anything else (exponents, 17 or more digits, ``inf``) is
-parsed by ``numpy.fromstring``. Text is parsed in blocks of about a megabyte, so the
-temporaries stay small whatever the file's size.
+Mocap frames and other tables written with a fixed format (``%.4f``: ``-12.3456``) are read
+as integers (the points removed, parsed by numpy's C integer reader at about three times the
+speed of its float reader) and divided by ``10**k``. While the integer is below 2**53 and
+``k <= 22`` both operands are exact, so the one IEEE division is the correctly rounded value,
+the same double ``float()`` gives (Clinger's fast path). Anything else (numbers of different
+lengths, exponents, 17 or more digits, ``inf``) is parsed by ``numpy.fromstring``, whose count
+is checked. Text is parsed in blocks of about a megabyte, so the temporaries stay small
+whatever the file's size.
 """
 
 from __future__ import annotations
@@ -82,24 +82,25 @@ def _parse_block(data: bytes, with_ends: bool = False) -> tuple[Array, NDArray[n
     fast = _plain_decimals(data)
     if fast is not None:
         return fast
+    if not data.strip():
+        return np.zeros(0), np.zeros(0, dtype=np.intp)
     values = _strtod(data)
     if values is None:
         return None
-    return values, _token_ends(np.frombuffer(data, dtype=np.uint8)) if with_ends else None
+    if not with_ends:
+        return values, None
+    ends = _token_ends(np.frombuffer(data, dtype=np.uint8))
+    return (values, ends) if len(ends) == len(values) else None
 
 
 def _strtod(data: bytes) -> Array | None:
-    """``numpy.fromstring``, which stops quietly at some bad tokens: its count is checked."""
-    tokens = len(_token_ends(np.frombuffer(data, dtype=np.uint8)))
-    if not tokens:
-        return np.zeros(0)
+    """``numpy.fromstring``, its complaint about a token that is no number an error."""
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         try:
-            values: Array = np.fromstring(data, sep=" ")
+            return np.fromstring(data, sep=" ")  # type: ignore[no-any-return]
         except (ValueError, DeprecationWarning):
             return None
-    return values if len(values) == tokens else None
 
 
 def _token_ends(text: NDArray[np.uint8]) -> NDArray[np.intp]:
@@ -111,34 +112,29 @@ def _token_ends(text: NDArray[np.uint8]) -> NDArray[np.intp]:
 
 
 def _plain_decimals(data: bytes) -> tuple[Array, NDArray[np.intp]] | None:
-    """The numbers and each one's last byte when every token is a plain decimal (sign, digits, at
-    most one point, below 2**53 without the point and at most 22 digits after it); ``None``
-    otherwise."""
-    if not data or data.translate(None, _PLAIN_BYTES):
+    """The numbers and each one's last byte when the block is a fixed-point table: every token a
+    sign, digits, a point and the same number ``k <= 22`` of digits after it, below 2**53 without
+    the point (mocap frames, tables written with ``%.4f``); ``None`` otherwise. Text that is not
+    such a table is refused by the cheapest test first (the points), since numpy's own reader is
+    as fast as this one where each number needs its own scale."""
+    if not data:
         return None
     text = np.frombuffer(data, dtype=np.uint8)
-    if not _signs_lead_digits(text):
-        return None
     dots = np.flatnonzero(text == 46)
     ends = _equal_places_ends(text, dots)
-    if ends is None:  # digits after the point differ from number to number: find each token
-        ends = _token_ends(text)
-        owner = np.searchsorted(ends, dots)  # the token each point is in
-        if len(dots) and np.any(np.diff(owner) == 0):
-            return None  # two points in one token
-        places = np.zeros(len(ends), dtype=np.intp)
-        places[owner] = ends[owner] - dots
-    else:
-        places = ends[0] - dots[0]
+    if ends is None or data.translate(None, _PLAIN_BYTES) or not _signs_lead_digits(text):
+        return None
+    places = int(ends[0] - dots[0])
+    if places > 22:
+        return None
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         try:
             digits = np.fromstring(data.translate(None, b"."), dtype=np.int64, sep=" ")
         except (ValueError, DeprecationWarning):
             return None
-    if len(digits) != len(ends) or not len(digits):
-        return None
-    if np.max(places) > 22 or max(int(digits.max()), -int(digits.min())) >= _EXACT:
+    # as many integers as points: no token without a point (two in one were refused above)
+    if len(digits) != len(ends) or max(int(digits.max()), -int(digits.min())) >= _EXACT:
         return None
     values: Array = digits / _POW10[places]
     zero = np.flatnonzero(digits == 0)
@@ -186,8 +182,6 @@ def _equal_places_ends(text: NDArray[np.uint8], dots: NDArray[np.intp]) -> NDArr
             return None
     if not np.all(text[ends[:-1] + 1] <= 32) or (ends[-1] + 1 < n and text[ends[-1] + 1] > 32):
         return None
-    # one point per token: a token without one would leave more tokens than points, which the
-    # count of parsed integers shows
     return ends
 
 

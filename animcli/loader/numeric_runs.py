@@ -103,13 +103,30 @@ def _block_array(raw: bytes) -> np.ndarray | None:
     shape = _shape(brackets)
     if shape is None:
         return None
-    items = raw.translate(_TO_N, _SPACES)  # every number character an ``n``
-    if any(gap in items for gap in (b"[,", b",,", b",]", b"[]", b"]n", b"n[")):
-        return None
+    if _items(raw.translate(_TO_N, _SPACES)) != _skeleton(shape):
+        return None  # an empty item, or a number glued to a bracket
     values = _numbers(raw)
     if values is None or len(values) != int(np.prod(shape)):
         return None  # two numbers in one item, or one that is no number
     return values.reshape(shape)
+
+
+def _items(marked: bytes) -> bytes:
+    """The list with each run of ``n`` (a number's characters) cut to one ``n``."""
+    chars = np.frombuffer(marked, dtype=np.uint8)
+    number = chars == 110
+    keep = ~number
+    keep[0] |= number[0]
+    keep[1:] |= number[1:] & ~number[:-1]
+    return chars[keep].tobytes()
+
+
+def _skeleton(shape: tuple[int, ...]) -> bytes:
+    """The list of that shape with each number an ``n``: ``[[n,n],[n,n]]``."""
+    inner = b"n"
+    for n in reversed(shape):
+        inner = b"[" + b",".join([inner] * n) + b"]"
+    return inner
 
 
 def _shape(brackets: bytes) -> tuple[int, ...] | None:
