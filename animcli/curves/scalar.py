@@ -246,5 +246,8 @@ def _own_options(options: Sequence[Mapping[str, Any]] | None, k: int) -> list[Ma
     that share options (a long imported channel) share one object."""
     if not options:
         return uniform_list(NO_OPTIONS, k)
+    first = options[0]
+    if list(options).count(first) == len(options):  # one mapping for every key: one C-level scan
+        return uniform_list(MappingProxyType(dict(first)) if first else NO_OPTIONS, len(options))
     copies: dict[int, Mapping[str, Any]] = {}
     return [copies.get(id(o)) or copies.setdefault(id(o), MappingProxyType(dict(o))) for o in options]

@@ -32,6 +32,8 @@ ROTATION_FORMS = tuple(FORM_BY_KEY)  # the key fields that hold an orientation
 ROTATION_KEY_FIELDS = ("t", "v", *ROTATION_FORMS, "angle", "order", "interp", "ease", "bezier", "in", "out")
 ARRAY_KEY_FIELDS = ("t", "v", *ROTATION_FORMS, "angle", "order")  # what keys read as arrays may hold
 
+CHANNEL_TYPES = ("scalar", "vector", "rotation", "path")  # the values of a channel's `type:`
+
 
 @dataclass
 class RotationInfo:
@@ -79,7 +81,7 @@ def parse_channel(
         raise ctx.error(m["keys"], f"{where}.keys", "a channel needs at least one key")
     kind = None
     if "type" in m:
-        kind = N.choice(m["type"], ctx, f"{where}.type", ("scalar", "vector", "rotation", "path"), "channel type")
+        kind = N.choice(m["type"], ctx, f"{where}.type", CHANNEL_TYPES, "channel type")
     if kind is None:
         orientation = any(
             isinstance(k, yaml.MappingNode)
@@ -120,8 +122,9 @@ def _channel_from_arrays(
     t = keys.times
     if not len(t) or not np.all(np.isfinite(t)) or np.any(np.diff(t) <= 0):
         return None
-    kind = N.choice(m["type"], ctx, f"{where}.type", ("scalar", "vector", "rotation"), "channel type") \
-        if "type" in m else None  # fmt: skip
+    kind = N.choice(m["type"], ctx, f"{where}.type", CHANNEL_TYPES, "channel type") if "type" in m else None
+    if kind == "path":
+        return None  # the per-key reader says what a path needs
     forms = [f for f in keys.numbers if f in ROTATION_FORMS]
     if kind == "rotation" or (kind is None and forms):
         return _rotation_from_arrays(name, m, keys, forms, ctx, where, angle_scale, warnings)

@@ -17,7 +17,6 @@ a block scalar, as a mapping key) makes the composer read the original text inst
 
 from __future__ import annotations
 
-import itertools
 import re
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -211,11 +210,11 @@ def _runs(text: str, tokens: dict[str, Block | Run], compose_line: Any) -> str:
             raw = m.group(1).encode("ascii")
         except UnicodeEncodeError:
             continue
-        lines = raw.split(b"\n")[:-1]
-        offsets = np.concatenate(([0], np.cumsum([len(x) + 1 for x in lines])))
-        row = 0
-        for _, group in itertools.groupby(line.translate(None, _NUMBER_CHARS) for line in lines):
-            count = sum(1 for _ in group)
+        offsets = np.concatenate(([0], np.flatnonzero(np.frombuffer(raw, dtype=np.uint8) == 10) + 1))
+        # each line's shape (the line without its number characters); lines of one shape in a row
+        shapes = np.array(raw.translate(None, _NUMBER_CHARS).split(b"\n")[:-1])
+        firsts = np.concatenate(([0], np.flatnonzero(shapes[1:] != shapes[:-1]) + 1))
+        for row, count in zip(firsts.tolist(), np.diff(np.append(firsts, len(shapes))).tolist(), strict=True):
             if count >= MIN_ROWS:
                 a, b = int(offsets[row]), int(offsets[row + count])
                 run = _run(text, m.start(1) + a, raw[a:b], count, offsets[row : row + count] - a, compose_line)
@@ -226,7 +225,6 @@ def _runs(text: str, tokens: dict[str, Block | Run], compose_line: Any) -> str:
                     pieces.append(text[done : m.start(1) + a])
                     pieces.append(" " * indent + "- " + token + "\n" * count)
                     done = m.start(1) + b
-            row += count
     if not pieces:
         return text
     pieces.append(text[done:])
@@ -234,17 +232,23 @@ def _runs(text: str, tokens: dict[str, Block | Run], compose_line: Any) -> str:
 
 
 def _run(text: str, start: int, raw: bytes, count: int, line_starts: np.ndarray, compose_line: Any) -> Run | None:
-    tokens = raw.translate(_TO_NUMBERS).split()
-    if len(tokens) % count:
-        return None
-    per = len(tokens) // count
-    first_line = raw[: raw.index(b"\n")].decode("ascii")
-    template = compose_line(first_line)
+    first_line = raw[: raw.index(b"\n")]
+    first = first_line.translate(_TO_NUMBERS).split()
+    per = len(first)
+    template = compose_line(first_line.decode("ascii"))
     if template is None:
         return None
     leaves = [n.value for n in _scalars(template) if is_plain_number(n)]
-    numeric = [i for i in range(per) if _DIGITS.intersection(tokens[i])]
-    if [tokens[i].decode("ascii") for i in numeric] != leaves:
+    numeric = [i for i in range(per) if _DIGITS.intersection(first[i])]
+    if [first[i].decode("ascii") for i in numeric] != leaves:
+        return None
+    if len(numeric) == per:  # every number-character run a number: the lines' numbers in one go
+        values = _numbers(raw)
+        if values is None or len(values) != count * per:
+            return None
+        return Run(text, start, line_starts.astype(np.int64), values.reshape(count, per), template, per)
+    tokens = raw.translate(_TO_NUMBERS).split()
+    if len(tokens) != count * per:
         return None
     for i in range(per):  # the other number-character runs (``-``, letters of words) are the same on every line
         if i not in numeric and len(set(tokens[i::per])) != 1:
