@@ -329,6 +329,41 @@ def test_a_refused_orientation_and_a_renormalised_one_are_at_their_key() -> None
     assert warnings[0].startswith(f"c.yaml:{line}:{col}: channels.r.keys[12].quat: quaternion of length 2")
 
 
+def test_json_lists_are_parsed_before_the_json_module_sees_them(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Long lists of numbers in a JSON clip reach json.loads as placeholders (a Python float per
+    number was most of the load), on one line or many, and give what the json module gives."""
+    from animcli.loader import json_nodes
+
+    seen: list[str] = []
+    original = json.loads
+    monkeypatch.setattr(json_nodes.json, "loads", lambda text, **kw: seen.append(text) or original(text, **kw))
+    times = [i / 30 for i in range(60)]
+    data = {
+        "channels": {
+            "x": {"keys": {"t": times, "v": [t * t for t in times]}},
+            "r": {"type": "rotation", "keys": {"t": times, "euler": [[t, -t, 0.5] for t in times]}},
+        }
+    }
+    for indent in (None, 2):
+        seen.clear()
+        text = json.dumps(data, indent=indent)
+        clip = loads(text, "c.json")
+        assert len(seen) == 1 and "0.03333" not in seen[0]
+        assert same(text, "c.json") == same(yaml.safe_dump(data), "c.yaml")  # and the per-node reading
+        np.testing.assert_array_equal(clip.channels["x"].curve.values[:, 0], [t * t for t in times])
+
+
+def test_a_json_list_inside_a_string_is_left_to_the_json_module() -> None:
+    listed = "[" + ", ".join(str(i) for i in range(30)) + "]"
+    data = {"name": f"take {listed}", "channels": {"x": {"keys": {"t": list(range(30)), "v": list(range(30))}}}}
+    clip = loads(json.dumps(data), "c.json")
+    assert clip.name == f"take {listed}"
+    data["channels"]["x"]["keys"]["v"] = [*range(17), True, *range(18, 30)]  # not a number: at its place
+    text = json.dumps(data, indent=1)
+    line = text[: text.index("true")].count("\n") + 1
+    assert _error(text, "c.json").startswith(f"c.json:{line}:")
+
+
 def test_json_errors_are_at_their_line_and_column() -> None:
     times = list(range(30))
     data = {"channels": {"x": {"keys": {"t": times, "v": times}, "interp": "linar"}}}

@@ -20,7 +20,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from .numeric_runs import MIN_ROWS, NumbersNode, RecordsNode
+from .numeric_runs import MIN_ROWS, TOKEN_PREFIX, Block, NumbersNode, RecordsNode, json_blocks
 
 TAG = "tag:yaml.org,2002:"
 MIN_ARRAY = 16  # numbers in a list before it is kept as an array
@@ -40,6 +40,18 @@ class _Pairs(list):  # type: ignore[type-arg]
 
 def compose(text: str) -> yaml.Node | None:
     """The clip's root node when ``text`` is JSON, else ``None`` (read it as YAML)."""
+    reduced, blocks = json_blocks(text)  # long lists of numbers parsed in C, not as Python floats
+    if blocks:
+        try:
+            value = json.loads(reduced, object_pairs_hook=_Pairs, parse_int=_int)
+        except (json.JSONDecodeError, RecursionError):
+            value = None
+        if isinstance(value, _Pairs):
+            locator = Locator(text)
+            locator.blocks = blocks
+            root = _node(value, locator, ())
+            if not locator.blocks:  # every placeholder stood where its list did
+                return root
     try:
         value = json.loads(text, object_pairs_hook=_Pairs, parse_int=_int)
     except (json.JSONDecodeError, RecursionError):
@@ -56,6 +68,7 @@ class Locator:
     def __init__(self, text: str) -> None:
         self.text = text
         self._found: dict[tuple[int, ...], tuple[int, int]] = {}
+        self.blocks: dict[str, Block] = {}  # placeholders not yet met, and the lists they stand for
 
     def line_column(self, path: tuple[int, ...]) -> tuple[int, int]:
         """0-based line and column of the value (or key) at ``path``."""
@@ -131,6 +144,9 @@ def _node(value: Any, locator: Locator, path: tuple[int, ...]) -> yaml.Node:
             return RecordsNode(*records, mark, lambda: _items(value, locator, path))
         return yaml.SequenceNode(TAG + "seq", _items(value, locator, path), mark, None, flow_style=True)
     if isinstance(value, str):
+        block = locator.blocks.pop(value, None) if value.startswith(TOKEN_PREFIX) else None
+        if block is not None:
+            return NumbersNode(block.array, mark, None, lambda: _items(_list_at(block), locator, path))
         return yaml.ScalarNode(TAG + "str", value, mark, None, style='"')
     if value is None:
         return yaml.ScalarNode(TAG + "null", "null", mark, None, style="")
@@ -138,6 +154,11 @@ def _node(value: Any, locator: Locator, path: tuple[int, ...]) -> yaml.Node:
         return yaml.ScalarNode(TAG + "bool", "true" if value else "false", mark, None, style="")
     text = repr(value) if math.isfinite(value) else locator.number_text(path)  # 1e999 is reported as written
     return yaml.ScalarNode(TAG + "str", text, mark, None, style="")  # a number, as its shortest text
+
+
+def _list_at(block: Block) -> list[Any]:
+    """The list a placeholder stands for, as the json module reads it."""
+    return json.loads(block.text[block.start : block.end], parse_int=_int)  # type: ignore[no-any-return]
 
 
 def _items(values: list[Any], locator: Locator, path: tuple[int, ...]) -> list[yaml.Node]:

@@ -152,7 +152,17 @@ def _shape(brackets: bytes) -> tuple[int, ...] | None:
     return None
 
 
-def _blocks(text: str, tokens: dict[str, Block | Run]) -> str:
+def json_blocks(text: str) -> tuple[str, dict[str, Block]]:
+    """``text`` (JSON) with its long flow lists of finite numbers replaced by quoted placeholder
+    strings, padded so every line and column after them stays put, and the lists read."""
+    tokens: dict[str, Block | Run] = {}
+    if TOKEN_PREFIX in text:
+        return text, {}
+    reduced = _blocks(text, tokens, quoted=True)
+    return reduced, {k: v for k, v in tokens.items() if isinstance(v, Block)}
+
+
+def _blocks(text: str, tokens: dict[str, Block | Run], quoted: bool = False) -> str:
     pieces: list[str] = []
     done = 0
     parsed: dict[str, np.ndarray | None] = {}  # the same list written again (every channel's times)
@@ -168,10 +178,12 @@ def _blocks(text: str, tokens: dict[str, Block | Run]) -> str:
             array = parsed.get(span, missing)
             if array is missing:
                 array = parsed[span] = _block_array(span.encode("ascii"))
-            if array is None:
+            if array is None or (quoted and not np.all(np.isfinite(array))):
                 continue
             token = f"{TOKEN_PREFIX}{len(tokens)}"
             tokens[token] = Block(text, start, end, array)
+            if quoted:
+                token = f'"{token}"'
             lines = span.count("\n")
             pad = len(span) - len(token) if not lines else end - (text.rfind("\n", start, end) + 1)
             line_end = text.find("\n", end)
