@@ -12,6 +12,7 @@ import yaml
 
 from .. import rotations as rot
 from ..clip import Channel
+from ..curves.keyframe_curve import uniform_list
 from ..curves.rotation import RotationChannel
 from ..curves.rotation_modes import DEFAULT_ROTATION_MODE, ROTATION_MODES
 from ..curves.scalar import SCALAR_MODES, ScalarChannel
@@ -205,10 +206,14 @@ def _rotation_from_arrays(
                 ctx.file, *_mark(keys.key_node(i)), f"{where}.keys[{i}]", "long-way"))  # fmt: skip
     euler_rows = written if form.ordered and order == channel_order else np.full((k, 3), np.nan)
     options = [{"bezier": channel_css}] * k if channel_css is not None else None
-    curve = RotationChannel(keys.times, qa, interp, extrapolate, shortest, [channel_ease] * k, channel_order,
-                            euler_rows * angle_scale, options)  # fmt: skip
+    # written degrees are kept as written and turned to radians when a mode asks (no second copy);
+    # quaternions made from Euler angles are unit already
+    degrees = angle_scale == float(np.pi / 180.0)
+    curve = RotationChannel(keys.times, qa, interp, extrapolate, shortest, uniform_list(channel_ease, k), channel_order,
+                            None if degrees else euler_rows * angle_scale, options,
+                            euler_degrees=euler_rows if degrees else None, unit=form.ordered)  # fmt: skip
     angles = euler_rows if info.euler_keyed else None
-    channel = Channel(name, "rotation", curve, 4, keys.times, [interp] * k, angles)
+    channel = Channel(name, "rotation", curve, 4, keys.times, curve.modes, angles)
     return ParsedChannel(channel, info)
 
 
@@ -499,9 +504,13 @@ def _rotation_channel(
                 warnings.append(ClipWarning(
                     "more than 180 degrees from the previous key; with 'shortest: false' it turns the long way",
                     ctx.file, *_mark(keys[i]), f"{where}.keys[{i}]", "long-way"))  # fmt: skip
+    rows = np.array(euler_rows)
+    degrees = angle_scale == float(np.pi / 180.0)  # as the array reader builds the curve (the same samples)
+    unit = all(ROTATION_FORM_TABLE[f].ordered for f, _ in key_forms)
     curve = RotationChannel(np.array(times), qa, modes, extrapolate, shortest, eases, order,
-                            np.array(euler_rows) * angle_scale, options)  # fmt: skip
-    written = np.array(euler_rows) if info.euler_keyed else None
+                            None if degrees else rows * angle_scale, options, euler_degrees=rows if degrees else None,
+                            unit=unit)  # fmt: skip
+    written = rows if info.euler_keyed else None
     channel = Channel(name, "rotation", curve, 4, np.array(times), modes, written)
     return ParsedChannel(channel, info)
 
