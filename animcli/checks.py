@@ -150,7 +150,8 @@ def _overshoot(clip: Clip, name: str) -> list[ClipWarning]:
         return []
     assert isinstance(ch.curve, ScalarChannel)
     keys = ch.curve.values
-    t = _dense_times(ch.key_times)
+    turning = ch.curve.turning_times()  # polynomial segments: their extremes exactly, not sampled
+    t = _dense_times(ch.key_times) if turning is None else np.sort(np.concatenate((turning, ch.key_times)))
     v = ch.curve.sample(t).reshape(len(t), -1)
     lo, hi = keys.min(axis=0), keys.max(axis=0)
     tol = 1e-9 * np.maximum(1.0, hi - lo)

@@ -362,3 +362,19 @@ def test_a_sorted_grid_is_split_with_one_search_per_key(keys, monkeypatch):
     monkeypatch.setattr(timeline, "search", counting)  # the module's own seam, not numpy's function
     ScalarChannel(t, p, interp="natural").sample(grid)
     assert calls and max(calls) < len(t)  # key times searched in the grid, never the grid in the keys
+
+
+def test_turning_times_are_the_splines_own_turning_points() -> None:
+    """Where check looks for overshoot: each cubic's turning points in closed form, against SciPy's
+    roots of the same natural spline's derivative; an eased segment has none to give."""
+    from scipy.interpolate import CubicSpline
+
+    rng = np.random.default_rng(4)
+    t = np.cumsum(rng.uniform(0.1, 1.0, 40))
+    v = rng.normal(0.0, 1.0, 40)
+    ours = np.sort(ScalarChannel(t, v, "natural").turning_times())
+    theirs = CubicSpline(t, v, bc_type="natural").derivative().roots(extrapolate=False)
+    theirs = theirs[np.min(np.abs(theirs[:, None] - t[None, :]), axis=1) > 1e-9]  # not at keys
+    np.testing.assert_allclose(ours, np.sort(theirs), atol=1e-9)
+    assert ScalarChannel(t, v, "linear").turning_times().size == 0
+    assert ScalarChannel(t, v, "back-in").turning_times() is None

@@ -126,6 +126,25 @@ class ScalarChannel(KeyframeCurve):
             s_in[1:][rows] = mi[1:][rows]
         return s_in, s_out
 
+    def turning_times(self) -> Array | None:
+        """The times ``(N,)`` strictly inside segments where some component turns (its cubic's
+        derivative is zero), found per segment in closed form; with the keys they hold every
+        extreme value of the curve between its ends. ``None`` when a segment is not a polynomial
+        (easings, Bezier handles), whose shape only samples can show."""
+        if self._any_special or len(self.times) < 2:
+            return None
+        a, b, c = 3 * self._coef[:, 3], 2 * self._coef[:, 2], self._coef[:, 1]  # (nseg, dim) each
+        with np.errstate(divide="ignore", invalid="ignore"):
+            root = np.sqrt(np.maximum(b * b - 4 * a * c, 0.0))
+            real = b * b - 4 * a * c >= 0
+            q = -0.5 * (b + np.where(b < 0, -root, root))  # the stable pair: q / a and c / q
+            roots = np.stack((np.where(a != 0, q / a, -c / b), np.where(q != 0, c / q, np.nan)))
+        h = self._lengths[:, None]
+        inside = real & np.isfinite(roots) & (roots > 0) & (roots < h)
+        seg = np.broadcast_to(np.arange(len(h))[:, None], a.shape)
+        rows = np.broadcast_to(seg, roots.shape)[inside]
+        return self._knots[rows] + roots[inside]  # type: ignore[no-any-return]
+
     def with_mode(self, interp: str) -> ScalarChannel:
         """The same keys, per-key options and extrapolation, interpolated by another mode."""
         values = self.values if self.vector else self.values[:, 0]
