@@ -51,6 +51,7 @@ _DIGITS = frozenset(b"0123456789")
 _TO_NUMBERS = bytes(c if c in _NUMBER_CHARS else 32 for c in range(256))  # everything else a space
 _TO_N = bytes(110 if c in _NUMBER_CHARS else c for c in range(256))  # every number character an ``n``
 _SPACES = b" \t\r\n"
+_LINE_END = re.compile(r"[ \t\r]*(?:\n|\Z)")  # nothing but spaces up to the end of the line
 _BLOCK_START = _Lazy(r"\[[-+.0-9eE,\[\] \t\r\n]{" + str(MIN_BLOCK - 1) + ",}")
 # after a newline (a literal, which the regex engine scans for fast); a clip's first line is never a key
 _RUN = _Lazy(r"\n(( *)- [\[{][^\n]*\n(?:\2- [\[{][^\n]*\n){" + str(MIN_ROWS - 1) + ",})")
@@ -186,8 +187,7 @@ def _blocks(text: str, tokens: dict[str, Block | Run], quoted: bool = False) -> 
                 token = f'"{token}"'
             lines = span.count("\n")
             pad = len(span) - len(token) if not lines else end - (text.rfind("\n", start, end) + 1)
-            line_end = text.find("\n", end)
-            if not text[end : line_end if line_end >= 0 else len(text)].strip():
+            if _LINE_END.match(text, end):
                 pad = 0  # nothing after it on its line: no column to keep
             pieces.append(text[done:start])
             pieces.append(token + "\n" * lines + " " * max(pad, 0))
