@@ -266,7 +266,7 @@ def _own_options(options: Sequence[Mapping[str, Any]] | None, k: int) -> list[Ma
     if not options:
         return uniform_list(NO_OPTIONS, k)
     first = options[0]
-    if list(options).count(first) == len(options):  # one mapping for every key: one C-level scan
+    if len(set(map(id, options))) == 1:  # one mapping object for every key (options may hold arrays)
         return uniform_list(MappingProxyType(dict(first)) if first else NO_OPTIONS, len(options))
     copies: dict[int, Mapping[str, Any]] = {}
     return [copies.get(id(o)) or copies.setdefault(id(o), MappingProxyType(dict(o))) for o in options]
