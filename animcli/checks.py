@@ -7,7 +7,6 @@ import numpy as np
 from . import rotations as rot
 from .clip import Channel, Clip
 from .curves.keyframe_curve import codes_of, distinct
-from .curves.path import PathChannel
 from .curves.rotation import RotationChannel
 from .curves.rotation_modes import ROTATION_MODE_TABLE
 from .curves.scalar import ScalarChannel
@@ -90,6 +89,8 @@ def path_summary(clip: Clip, name: str) -> list[str]:
 
     ch = clip.channels[name]
     path = ch.curve
+    from .curves.path import PathChannel
+
     assert isinstance(path, PathChannel)
     shape = f"{'closed ' if path.closed else ''}{path.interp} through {len(path.points)} points in {path.dim}D"
     t = np.linspace(clip.start, clip.end, 2001)

@@ -347,3 +347,19 @@ def test_generated_variants_agree_with_the_oracles_and_so_do_the_files_written(t
             theirs = pybvh.read_bvh_file(str(source))
             stacked = np.stack([ours[n] for n in theirs.joint_names], axis=1)
             assert np.max(np.abs(stacked - theirs.joint_positions())) <= 1e-12 * size
+
+
+def test_joint_positions_in_blocks_are_the_positions_at_once() -> None:
+    """joint_positions runs FK a block of samples at a time (memory); more samples than a block,
+    cut anywhere, give what the skeleton's own FK gives for all of them at once."""
+    from animcli import clip as clip_module
+
+    take = load(BVH / "bvhpython_test_mocapbank.bvh")
+    keys = next(iter(take.channels.values())).key_times
+    t = np.linspace(keys[0] - 0.1, keys[-1] + 0.1, 2 * clip_module.FK_BLOCK + 37)
+    got = take.joint_positions(t)
+    skeleton = take.skeleton
+    assert skeleton is not None
+    poses = skeleton.poses(take.sample(t, sorted(skeleton.channels_used())), len(t), take.angle_scale)
+    for joint, pose in zip(skeleton.joints, poses, strict=True):
+        np.testing.assert_array_equal(got[joint.name], pose.origin())

@@ -250,7 +250,7 @@ def test_interpolate_imports_only_what_it_needs(clip_file):
         "import sys; from animcli.cli.main import main\n"
         "try:\n    main(['interpolate', sys.argv[1], '--samples', '2'])\nexcept SystemExit:\n    pass\n"
         "heavy = {'matplotlib', 'imageio', 'multiprocessing', 'concurrent.futures', 'animcli.reduction.clip_reducer',\n"
-        "         'animcli.formats.bvh', 'animcli.formats.gltf'}\n"
+        "         'animcli.formats.bvh', 'animcli.formats.gltf', 'animcli.curves.path', 'animcli.loader.path_node'}\n"
         "assert not heavy & set(sys.modules), sorted(heavy & set(sys.modules))\n"
     )
     p = subprocess.run([sys.executable, "-c", code, str(clip_file)], capture_output=True, text=True, timeout=60)

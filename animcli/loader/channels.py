@@ -55,15 +55,21 @@ class ParsedChannel:
     rotation: RotationInfo | None = None
 
 
+def _is_path(node: yaml.Node) -> bool:
+    """Whether a channel's mapping says ``type: path``."""
+    return isinstance(node, yaml.MappingNode) and any(
+        isinstance(k, yaml.ScalarNode) and k.value == "type" and isinstance(v, yaml.ScalarNode) and v.value == "path"
+        for k, v in node.value
+    )
+
+
 def parse_channel(
     name: str, node: yaml.Node, ctx: N.Ctx, angle_scale: float, warnings: list[ClipWarning]
 ) -> ParsedChannel:
     """The channel ``name`` from its mapping node, checked with locations (``ClipError``)."""
     where = f"channels.{name}"
-    from .path_node import is_path
-
-    if is_path(node):
-        from .path_node import parse_path
+    if _is_path(node):
+        from .path_node import parse_path  # paths' reader loads only for clips that have one
 
         return parse_path(name, node, ctx, angle_scale, warnings)
     m = N.mapping(node, ctx, where, CHANNEL_FIELDS)

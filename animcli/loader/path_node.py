@@ -21,14 +21,6 @@ POINT_FIELDS = ("at", "in", "out")
 NEAR_UP = 1.0  # degrees: a tangent this close to up is warned about
 
 
-def is_path(node: yaml.Node) -> bool:
-    """Whether a channel's mapping says ``type: path``."""
-    return isinstance(node, yaml.MappingNode) and any(
-        isinstance(k, yaml.ScalarNode) and k.value == "type" and isinstance(v, yaml.ScalarNode) and v.value == "path"
-        for k, v in node.value
-    )
-
-
 def parse_path(name: str, node: yaml.Node, ctx: N.Ctx, angle_scale: float,
                warnings: list[ClipWarning]) -> ParsedChannel:  # fmt: skip
     """The path channel ``name`` from its mapping node, checked with locations."""
