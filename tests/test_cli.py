@@ -270,3 +270,20 @@ def test_check_and_render_read_standard_input(tmp_path):
     assert p.returncode == 0 and p.stdout.startswith("<stdin>: clip 'arm'")
     p = animcli_process("render", "-", "-o", str(tmp_path / "a.gif"), "--end", "0.2", "--size", "40x40", input=text)
     assert p.returncode == 0 and (tmp_path / "a.gif").stat().st_size > 0
+
+
+def test_many_warnings_of_one_kind_are_counted_not_listed(tmp_path):
+    """A channel whose every key flips sign: ten warnings, then one line counting the rest;
+    --format json still lists every one, and --strict still fails."""
+    keys = "".join(f"      - {{t: {i}, quat: [{(-1) ** i}, 0, 0, 0]}}\n" for i in range(40))
+    p = tmp_path / "flips.yaml"
+    p.write_text("channels:\n  r:\n    keys:\n" + keys + "  s:\n    keys:\n" + keys)
+    r = animcli_process("check", str(p))
+    lines = [line for line in r.stderr.splitlines() if "warning" in line]
+    assert r.returncode == 0 and len(lines) == 2 * 11, r.stderr
+    assert lines[10].endswith("channels.r: 29 more sign-flip warnings like these (animcli check --format json "
+                              "lists them all)")  # fmt: skip
+    assert "channels.s.keys[1]:" in lines[11] and "more sign-flip" in lines[21]
+    r = animcli_process("check", str(p), "--format", "json")
+    assert len(r.stdout.splitlines()) == 2 * 39
+    assert animcli_process("check", str(p), "--strict").returncode == 1

@@ -6,7 +6,7 @@ import contextlib
 import functools
 import os
 import sys
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from typing import IO, Any, TypeVar
 
 import click
@@ -27,6 +27,32 @@ def error_line(message: str) -> None:
 def warn(message: str | ClipWarning) -> None:
     """One ``animcli: warning: ...`` line on standard error."""
     click.echo(f"{PROG}: warning: {message}", err=True)
+
+
+SAME_WARNINGS = 10  # warnings of one kind about one channel shown before the rest are counted
+
+
+def warn_all(warnings: Iterable[ClipWarning], more: str = "animcli check --format json lists them all") -> None:
+    """Warnings on standard error, written at once: of each kind (``code``) about one channel the
+    first ``SAME_WARNINGS``, then one line counting the rest (a take of noisy keys can have a
+    warning for every key: 100,000 lines help nobody, and cost seconds to print)."""
+    lines: list[str] = []
+    seen: dict[tuple[str, str], int] = {}
+    counted: dict[tuple[str, str], tuple[int, ClipWarning]] = {}  # the line that counts the rest
+    for w in warnings:
+        key = (w.where.split(".keys[", 1)[0], w.code)
+        seen[key] = seen.get(key, 0) + 1
+        if seen[key] <= SAME_WARNINGS:
+            lines.append(f"{PROG}: warning: {w}\n")
+        elif key not in counted:
+            counted[key] = (len(lines), w)
+            lines.append("")
+    for key, (at, w) in counted.items():
+        rest = seen[key] - SAME_WARNINGS
+        note = ClipWarning(f"{rest:,} more {w.code} warnings like these ({more})", w.file, where=key[0])
+        lines[at] = f"{PROG}: warning: {note}\n"
+    if lines:
+        click.echo("".join(lines), err=True, nl=False)
 
 
 def info(message: str) -> None:

@@ -27,6 +27,7 @@ from .common import (
     read_clip,
     text_output,
     warn,
+    warn_all,
 )
 from .options import NumberList, channels_option, max_option, rotations_option, size_option, time_range_options
 
@@ -227,11 +228,10 @@ def check(clips: tuple[str, ...], strict: bool, fmt: str, animation: str | None)
                 click.echo(line)
         found = clip_warnings(loaded)
         failed |= strict and bool(found)
-        for w in found:
-            if fmt == "json":
-                click.echo(json.dumps(_diagnostic(w, "warning", w.code)))
-            else:
-                warn(w)
+        if fmt == "json":
+            click.echo("".join(json.dumps(_diagnostic(w, "warning", w.code)) + "\n" for w in found), nl=False)
+        else:
+            warn_all(found)
     if failed:
         sys.exit(1)
 
@@ -344,8 +344,7 @@ def import_(source: str, output: str | None, animation: str | None, bvh_offsets:
     loaded = read_any(source, animation=animation, bvh_offsets=bvh_offsets)
     if interp is not None:
         _reinterpolate(loaded, interp)
-    for w in loaded.warnings:
-        warn(w)
+    warn_all(loaded.warnings, "animcli check --format json CLIP lists them all")
     with text_output(output) as fh:
         fh.write(dump(loaded))
     if output not in (None, "-"):
