@@ -12,15 +12,19 @@ whatever the file's size.
 
 from __future__ import annotations
 
+import os
 import re
+import threading
 import warnings
 from collections.abc import Iterator
+from typing import IO
 
 import numpy as np
 from numpy.typing import NDArray
 
 Array = NDArray[np.float64]
 BLOCK = 1 << 20  # bytes parsed at a time
+PARALLEL_BYTES = 4 << 20  # a table this long is parsed by two processes
 _EXACT = 2**53  # integers below this are exact doubles
 _POW10 = 10.0 ** np.arange(23)  # exact doubles up to 1e22
 _PLAIN_BYTES = b"0123456789.+- \t\r\n"  # the bytes of plain decimals and the spaces between them
@@ -46,16 +50,31 @@ def parse_rows(data: bytes, size: int, start: int = 0) -> tuple[Array, NDArray[n
     """Lines of numbers from ``data[start:]`` (a table such as BVH's MOTION): ``(values (size,),
     numbers on each line that has any)``, or ``None`` when a token is no number or there are not
     ``size`` numbers. The values are written into one array as the blocks are parsed (no second
-    copy of anything large)."""
+    copy of anything large); a long table's second half is parsed by a forked helper process
+    meanwhile, its numbers read from a pipe straight into the array."""
     out = np.empty(size)
+    middle = _middle_line(data, start)
+    helper = _fork_rows(data, middle) if middle is not None else None
+    stop = len(data) if helper is None else middle
+    mine = _rows_into(out, data, start, stop)  # type: ignore[arg-type]
+    theirs = _rows_from(helper, out, mine[0] if mine else size) if helper is not None else (0, [])
+    if mine is None or theirs is None or mine[0] + theirs[0] != size:
+        return None
+    counts = mine[1] + theirs[1]
+    return out, np.concatenate(counts) if counts else np.zeros(0, dtype=np.intp)
+
+
+def _rows_into(out: Array, data: bytes, start: int, stop: int) -> tuple[int, list[NDArray[np.intp]]] | None:
+    """Parse the lines of ``data[start:stop]`` into ``out`` from its start: ``(numbers, numbers
+    per non-blank line in blocks)``, or ``None`` (a bad token, or more numbers than ``out``)."""
     counts = []
     at = 0
-    for block in _blocks(data, _NEWLINE, start):
+    for block in _blocks(data, _NEWLINE, start, stop):
         parsed = _parse_block(block, with_ends=True)
         if parsed is None:
             return None
         values, ends = parsed
-        if ends is None or at + len(values) > size:
+        if ends is None or at + len(values) > len(out):
             return None
         out[at : at + len(values)] = values
         at += len(values)
@@ -63,18 +82,84 @@ def parse_rows(data: bytes, size: int, start: int = 0) -> tuple[Array, NDArray[n
         lines = np.append(np.flatnonzero(text == 10), len(text))
         per_line = np.diff(np.searchsorted(ends, lines), prepend=0)
         counts.append(per_line[per_line > 0])
-    if at != size:
+    return at, counts
+
+
+def _middle_line(data: bytes, start: int) -> int | None:
+    """Where a long table is cut in two (just after a newline near its middle), or ``None`` when
+    it is short, or a helper process cannot be forked safely here (no fork, or other threads)."""
+    if len(data) - start < PARALLEL_BYTES or not hasattr(os, "fork") or threading.active_count() > 1:
         return None
-    return out, np.concatenate(counts) if counts else np.zeros(0, dtype=np.intp)
+    cut = data.find(b"\n", start + (len(data) - start) // 2)
+    return cut + 1 if 0 <= cut < len(data) - 1 else None
 
 
-def _blocks(data: bytes, cut: re.Pattern[bytes], start: int = 0) -> Iterator[bytes]:
-    """``data[start:]`` in pieces of about ``BLOCK`` bytes, each ending just after a match of ``cut``."""
-    while start < len(data):
-        found = cut.search(data, min(start + BLOCK, len(data)))
-        stop = found.start() + 1 if found else len(data)
-        yield data[start:stop]
-        start = stop
+def _fork_rows(data: bytes, start: int) -> tuple[int, int] | None:
+    """A forked process that parses ``data[start:]`` and writes its result to a pipe: ``(pid,
+    read end)``, or ``None`` when it cannot be started."""
+    try:
+        read, write = os.pipe()
+        pid = os.fork()
+    except OSError:
+        return None
+    if pid:
+        os.close(write)
+        return pid, read
+    try:  # the helper: parse, send, and leave without running the parent's clean-up
+        os.close(read)
+        buffer = np.empty(len(data) // 2 + 1)  # at least two bytes a number: room for all
+        parsed = _rows_into(buffer, data, start, len(data))
+        with os.fdopen(write, "wb") as pipe:
+            if parsed is None:
+                pipe.write(np.array([-1, 0], dtype=np.int64).tobytes())
+            else:
+                counts = np.concatenate(parsed[1]) if parsed[1] else np.zeros(0, dtype=np.intp)
+                pipe.write(np.array([parsed[0], len(counts)], dtype=np.int64).tobytes())
+                pipe.write(buffer[: parsed[0]].tobytes())
+                pipe.write(counts.astype(np.int64).tobytes())
+    finally:
+        os._exit(0)
+
+
+def _rows_from(helper: tuple[int, int], out: Array, at: int) -> tuple[int, list[NDArray[np.intp]]] | None:
+    """The helper's numbers, read into ``out[at:]``, and its line counts; ``None`` when it found
+    a bad token or they do not fit."""
+    pid, read = helper
+    try:
+        with os.fdopen(read, "rb") as pipe:
+            head = np.frombuffer(_exactly(pipe, 16), dtype=np.int64)
+            n, lines = int(head[0]), int(head[1])
+            if n < 0 or at + n > len(out):
+                return None
+            view = memoryview(out[at : at + n]).cast("B")  # type: ignore[arg-type]
+            got = 0
+            while got < len(view):
+                k = pipe.readinto(view[got:])
+                if not k:
+                    return None
+                got += k
+            counts = np.frombuffer(_exactly(pipe, 8 * lines), dtype=np.int64).astype(np.intp)
+        return n, [counts]
+    finally:
+        os.waitpid(pid, 0)
+
+
+def _exactly(pipe: IO[bytes], n: int) -> bytes:
+    data = pipe.read(n)
+    if len(data) != n:
+        raise OSError("the parsing helper stopped early")
+    return data
+
+
+def _blocks(data: bytes, cut: re.Pattern[bytes], start: int = 0, stop: int | None = None) -> Iterator[bytes]:
+    """``data[start:stop]`` in pieces of about ``BLOCK`` bytes, each ending just after a match of
+    ``cut`` (``stop`` itself just after one, or the end)."""
+    end = len(data) if stop is None else stop
+    while start < end:
+        found = cut.search(data, min(start + BLOCK, end), end)
+        piece = found.start() + 1 if found else end
+        yield data[start:piece]
+        start = piece
 
 
 def _parse_block(data: bytes, with_ends: bool = False) -> tuple[Array, NDArray[np.intp] | None] | None:
@@ -87,10 +172,10 @@ def _parse_block(data: bytes, with_ends: bool = False) -> tuple[Array, NDArray[n
     values = _strtod(data)
     if values is None:
         return None
-    if not with_ends:
-        return values, None
-    ends = _token_ends(np.frombuffer(data, dtype=np.uint8))
-    return (values, ends) if len(ends) == len(values) else None
+    ends = _token_ends(np.frombuffer(data, dtype=np.uint8))  # numpy's reader can stop quietly ("0 .")
+    if len(ends) != len(values):
+        return None
+    return values, ends if with_ends else None
 
 
 def _strtod(data: bytes) -> Array | None:
@@ -177,6 +262,8 @@ def _equal_places_ends(text: NDArray[np.uint8], dots: NDArray[np.intp]) -> NDArr
     ends = dots + k
     if ends[-1] >= n:
         return None
+    if k == 0 and (dots[0] == 0 or not _is_digit(text[dots - 1]).all()):
+        return None  # a point with no digit after it needs one before it: "." alone is no number
     for j in range(1, k + 1):
         if not _is_digit(text[dots + j]).all():
             return None

@@ -41,10 +41,12 @@ EDGES = [
     ".",
     "-",
     "+",
-    "5 - 6",
+    "5 . 6",
+    "0 .",
     "1 +",
     "-.",
     "5 . 6",
+    "0 .",
     "nan",
     "0x10",
     "1-2",
@@ -119,3 +121,27 @@ def test_the_fast_path_is_taken_for_mocap_tables() -> None:
     assert fast[0].tolist() == [-12.3456, 0.0, -0.0, 7.5, 1, 2, 3, 4]
     assert np.signbit(fast[0]).tolist() == [True, False, True, False, False, False, False, False]
     assert number_parse._plain_decimals(b"1e5 2.5") is None  # exponents go to numpy's reader
+
+
+@pytest.mark.parametrize("bad_row", [None, 3, 40])
+def test_rows_parsed_by_two_processes_are_the_rows_parsed_by_one(monkeypatch: pytest.MonkeyPatch, bad_row) -> None:
+    """A long table's second half is parsed by a forked helper: the same values, line counts and
+    refusals (a bad token in either half) as one process gives."""
+    rng = np.random.default_rng(2)
+    rows = [" ".join(f"{v:.4f}" for v in rng.normal(0, 50, 6)) for _ in range(50)]
+    if bad_row is not None:
+        rows[bad_row] = rows[bad_row].replace(" ", " x", 1)
+    text = ("junk\n" + "\n".join(rows) + "\n").encode()
+    monkeypatch.setattr(number_parse, "BLOCK", 64)
+    monkeypatch.setattr(number_parse, "PARALLEL_BYTES", 1 << 40)
+    alone = parse_rows(text, 300, start=5)
+    monkeypatch.setattr(number_parse, "PARALLEL_BYTES", 100)
+    assert number_parse._middle_line(text, 5) is not None  # the helper is used
+    shared = parse_rows(text, 300, start=5)
+    if bad_row is not None:
+        assert alone is None and shared is None
+        return
+    assert alone is not None and shared is not None
+    assert _same(shared[0], [float(w) for w in text.split()[1:]])
+    assert shared[1].tolist() == alone[1].tolist() == [6] * 50
+    assert parse_rows(text, 299, start=5) is None and parse_rows(text, 301, start=5) is None
