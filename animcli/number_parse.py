@@ -12,15 +12,15 @@ whatever the file's size.
 
 from __future__ import annotations
 
-import os
 import re
-import threading
 import warnings
 from collections.abc import Iterator
 from typing import IO
 
 import numpy as np
 from numpy.typing import NDArray
+
+from . import forked
 
 Array = NDArray[np.float64]
 BLOCK = 1 << 20  # bytes parsed at a time
@@ -87,68 +87,50 @@ def _rows_into(out: Array, data: bytes, start: int, stop: int) -> tuple[int, lis
 
 def _middle_line(data: bytes, start: int) -> int | None:
     """Where a long table is cut in two (just after a newline near its middle), or ``None`` when
-    it is short, or a helper process cannot be forked safely here (no fork, or other threads)."""
-    if len(data) - start < PARALLEL_BYTES or not hasattr(os, "fork") or threading.active_count() > 1:
+    it is short or no helper process can be forked here."""
+    if len(data) - start < PARALLEL_BYTES or not forked.can_fork():
         return None
     cut = data.find(b"\n", start + (len(data) - start) // 2)
     return cut + 1 if 0 <= cut < len(data) - 1 else None
 
 
-def _fork_rows(data: bytes, start: int) -> tuple[int, int] | None:
-    """A forked process that parses ``data[start:]`` and writes its result to a pipe: ``(pid,
-    read end)``, or ``None`` when it cannot be started."""
-    try:
-        read, write = os.pipe()
-        pid = os.fork()
-    except OSError:
-        return None
-    if pid:
-        os.close(write)
-        return pid, read
-    try:  # the helper: parse, send, and leave without running the parent's clean-up
-        os.close(read)
+def _fork_rows(data: bytes, start: int) -> forked.Forked | None:
+    """A forked helper parsing ``data[start:]``: it sends its count of numbers and of lines, then
+    the numbers' bytes and the line counts (a count of -1: a bad token)."""
+
+    def work(pipe: IO[bytes]) -> None:
         buffer = np.empty(len(data) // 2 + 1)  # at least two bytes a number: room for all
         parsed = _rows_into(buffer, data, start, len(data))
-        with os.fdopen(write, "wb") as pipe:
-            if parsed is None:
-                pipe.write(np.array([-1, 0], dtype=np.int64).tobytes())
-            else:
-                counts = np.concatenate(parsed[1]) if parsed[1] else np.zeros(0, dtype=np.intp)
-                pipe.write(np.array([parsed[0], len(counts)], dtype=np.int64).tobytes())
-                pipe.write(buffer[: parsed[0]].tobytes())
-                pipe.write(counts.astype(np.int64).tobytes())
-    finally:
-        os._exit(0)
+        if parsed is None:
+            pipe.write(np.array([-1, 0], dtype=np.int64).tobytes())
+            return
+        counts = np.concatenate(parsed[1]) if parsed[1] else np.zeros(0, dtype=np.intp)
+        pipe.write(np.array([parsed[0], len(counts)], dtype=np.int64).tobytes())
+        pipe.write(buffer[: parsed[0]].tobytes())
+        pipe.write(counts.astype(np.int64).tobytes())
+
+    return forked.start(work)
 
 
-def _rows_from(helper: tuple[int, int], out: Array, at: int) -> tuple[int, list[NDArray[np.intp]]] | None:
+def _rows_from(helper: forked.Forked, out: Array, at: int) -> tuple[int, list[NDArray[np.intp]]] | None:
     """The helper's numbers, read into ``out[at:]``, and its line counts; ``None`` when it found
     a bad token or they do not fit."""
-    pid, read = helper
     try:
-        with os.fdopen(read, "rb") as pipe:
-            head = np.frombuffer(_exactly(pipe, 16), dtype=np.int64)
-            n, lines = int(head[0]), int(head[1])
-            if n < 0 or at + n > len(out):
+        head = np.frombuffer(forked.read_exactly(helper.pipe, 16), dtype=np.int64)
+        n, lines = int(head[0]), int(head[1])
+        if n < 0 or at + n > len(out):
+            return None
+        view = memoryview(out[at : at + n]).cast("B")  # type: ignore[arg-type]
+        got = 0
+        while got < len(view):
+            k = helper.pipe.readinto(view[got:])  # type: ignore[attr-defined]
+            if not k:
                 return None
-            view = memoryview(out[at : at + n]).cast("B")  # type: ignore[arg-type]
-            got = 0
-            while got < len(view):
-                k = pipe.readinto(view[got:])
-                if not k:
-                    return None
-                got += k
-            counts = np.frombuffer(_exactly(pipe, 8 * lines), dtype=np.int64).astype(np.intp)
+            got += k
+        counts = np.frombuffer(forked.read_exactly(helper.pipe, 8 * lines), dtype=np.int64).astype(np.intp)
         return n, [counts]
     finally:
-        os.waitpid(pid, 0)
-
-
-def _exactly(pipe: IO[bytes], n: int) -> bytes:
-    data = pipe.read(n)
-    if len(data) != n:
-        raise OSError("the parsing helper stopped early")
-    return data
+        helper.close()
 
 
 def _blocks(data: bytes, cut: re.Pattern[bytes], start: int = 0, stop: int | None = None) -> Iterator[bytes]:

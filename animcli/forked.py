@@ -1,0 +1,60 @@
+"""A forked helper process for half of a long parse, its result sent back through a pipe.
+
+Forking costs milliseconds and shares the parent's memory (the text being read), so reading a
+large file's second half in a helper while this process reads the first is nearly free. It is
+used only where ``fork`` exists and this process runs no other thread (a fork copies only the
+calling thread, and another's held locks would stay held in the helper).
+"""
+
+from __future__ import annotations
+
+import os
+import threading
+from collections.abc import Callable
+from typing import IO
+
+
+def can_fork() -> bool:
+    """Whether a helper can be forked safely here."""
+    return hasattr(os, "fork") and threading.active_count() == 1
+
+
+class Forked:
+    """A running helper: read its result from ``pipe``, then :meth:`close` it."""
+
+    def __init__(self, pid: int, pipe: IO[bytes]) -> None:
+        self.pid, self.pipe = pid, pipe
+
+    def close(self) -> None:
+        """Close the pipe and wait for the helper to end."""
+        self.pipe.close()
+        os.waitpid(self.pid, 0)
+
+
+def start(work: Callable[[IO[bytes]], None]) -> Forked | None:
+    """Fork a helper that runs ``work(pipe)``, writing its result to the pipe, and ends without
+    the parent's clean-up; ``None`` when no helper can be started (the caller does the work)."""
+    if not can_fork():
+        return None
+    try:
+        read, write = os.pipe()
+        pid = os.fork()
+    except OSError:
+        return None
+    if pid:
+        os.close(write)
+        return Forked(pid, os.fdopen(read, "rb"))
+    try:
+        os.close(read)
+        with os.fdopen(write, "wb") as pipe:
+            work(pipe)
+    finally:
+        os._exit(0)
+
+
+def read_exactly(pipe: IO[bytes], n: int) -> bytes:
+    """``n`` bytes from the helper (``OSError`` when it stopped early)."""
+    data = pipe.read(n)
+    if len(data) != n:
+        raise OSError("the helper process stopped early")
+    return data
