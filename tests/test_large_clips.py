@@ -364,6 +364,21 @@ def test_a_json_list_inside_a_string_is_left_to_the_json_module() -> None:
     assert _error(text, "c.json").startswith(f"c.json:{line}:")
 
 
+def test_a_json_like_clip_with_numbers_json_refuses_reads_as_yaml_reads_it() -> None:
+    """A list holding +1 or .5 (YAML numbers, not JSON ones) makes the text no JSON; read with its
+    lists as arrays it still gives YAML's reading, errors at the same places (the positions are
+    found in the text with its lists replaced, which is JSON)."""
+    times = ", ".join(f"{i / 10}" for i in range(30))
+    later = ", ".join(f"{i / 10}" for i in [*range(20), 3, *range(21, 30)])
+    text = (
+        f'{{"channels": {{\n "a": {{"keys": {{"t": [+0, {times[5:]}], "v": [{times}]}}}},\n'
+        f' "b": {{"keys": {{"t": [{later}], "v": [.5, {times[5:]}]}}}}}}}}\n'
+    )
+    message = _error(text, "c.json")
+    line, col = _at(text, "0.3, 2.1")
+    assert message.startswith(f"c.json:{line}:{col}: channels.b.keys[20].t: key times must increase"), message
+
+
 def test_json_errors_are_at_their_line_and_column() -> None:
     times = list(range(30))
     data = {"channels": {"x": {"keys": {"t": times, "v": times}, "interp": "linar"}}}

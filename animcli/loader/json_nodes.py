@@ -6,6 +6,11 @@ faster. The parsed values become the same nodes the YAML composer builds (lists 
 keeps no positions: each node's line and column are found when an error asks for them, by
 walking the text to the node's path (:class:`JsonMark`). Text the JSON parser refuses is read as
 YAML, which reports the problem with its own location (or accepts it, being YAML).
+
+Long lists of numbers are read first, by the array reader YAML clips use, and stand in the text
+as quoted placeholders (padded, so lines and columns stay put); the json module then parses a
+small text. A list may hold numbers JSON refuses but YAML reads (``+1``, ``.5``): the clip is
+then read as YAML would read it, positions still found in the text with placeholders.
 """
 
 from __future__ import annotations
@@ -47,7 +52,9 @@ def compose(text: str) -> yaml.Node | None:
         except (json.JSONDecodeError, RecursionError):
             value = None
         if isinstance(value, _Pairs):
-            locator = Locator(text)
+            # positions are found in the reduced text: JSON throughout (a list may hold numbers
+            # JSON refuses but YAML reads, such as +1), and every line and column where it was
+            locator = Locator(reduced)
             locator.blocks = blocks
             root = _node(value, locator, ())
             if not locator.blocks:  # every placeholder stood where its list did
@@ -145,8 +152,8 @@ def _node(value: Any, locator: Locator, path: tuple[int, ...]) -> yaml.Node:
         return yaml.SequenceNode(TAG + "seq", _items(value, locator, path), mark, None, flow_style=True)
     if isinstance(value, str):
         block = locator.blocks.pop(value, None) if value.startswith(TOKEN_PREFIX) else None
-        if block is not None:
-            return NumbersNode(block.array, mark, None, lambda: _items(_list_at(block), locator, path))
+        if block is not None:  # its items, when an error needs them, located in the original text
+            return NumbersNode.of_block(block, mark, None)
         return yaml.ScalarNode(TAG + "str", value, mark, None, style='"')
     if value is None:
         return yaml.ScalarNode(TAG + "null", "null", mark, None, style="")
@@ -154,11 +161,6 @@ def _node(value: Any, locator: Locator, path: tuple[int, ...]) -> yaml.Node:
         return yaml.ScalarNode(TAG + "bool", "true" if value else "false", mark, None, style="")
     text = repr(value) if math.isfinite(value) else locator.number_text(path)  # 1e999 is reported as written
     return yaml.ScalarNode(TAG + "str", text, mark, None, style="")  # a number, as its shortest text
-
-
-def _list_at(block: Block) -> list[Any]:
-    """The list a placeholder stands for, as the json module reads it."""
-    return json.loads(block.text[block.start : block.end], parse_int=_int)  # type: ignore[no-any-return]
 
 
 def _items(values: list[Any], locator: Locator, path: tuple[int, ...]) -> list[yaml.Node]:

@@ -328,7 +328,7 @@ class NumbersNode(LazySequenceNode):
         super().__init__(start_mark, end_mark, items)
 
     @classmethod
-    def of_block(cls, block: Block, start_mark: yaml.Mark, end_mark: yaml.Mark) -> NumbersNode:
+    def of_block(cls, block: Block, start_mark: Any, end_mark: Any) -> NumbersNode:
         """The node of a flow list found in the text (its ``[`` at ``start_mark``)."""
         return cls(block.array, start_mark, end_mark, lambda: _list_nodes(block.text, block.start, block.end,
                                                                           start_mark).value)  # fmt: skip
