@@ -195,8 +195,8 @@ def _rotation_warnings(clip: Clip, name: str) -> list[ClipWarning]:
         singular = (0.0, np.pi) if info.order[0].lower() == info.order[2].lower() else (-np.pi / 2, np.pi / 2)
         t = _dense_times(ch.key_times, _near_lock(ch, info.order, np.array(singular)))
         q = ch.curve.sample(t)
-        _, lock = rot.euler_from_quat_gimbal(q, info.order)
-        mid = rot.euler_from_quat(q, info.order)[:, 1]
+        angles, lock = rot.euler_from_quat_gimbal(q, info.order)
+        mid = angles[:, 1]
         dist = np.min(np.abs(mid[:, None] - np.array(singular)), axis=1)
         if np.any(lock):
             j = int(np.argmax(lock))
