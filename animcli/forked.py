@@ -2,21 +2,23 @@
 
 Forking costs milliseconds and shares the parent's memory (the text being read), so reading a
 large file's second half in a helper while this process reads the first is nearly free. It is
-used only where ``fork`` exists and this process runs no other thread (a fork copies only the
-calling thread, and another's held locks would stay held in the helper).
+used only on Linux and where this process runs no other thread (a fork copies only the calling
+thread, and another's held locks would stay held in the helper).
 """
 
 from __future__ import annotations
 
 import os
+import sys
 import threading
 from collections.abc import Callable
 from typing import IO
 
 
 def can_fork() -> bool:
-    """Whether a helper can be forked safely here."""
-    return hasattr(os, "fork") and threading.active_count() == 1
+    """Whether a helper can be forked safely here: on Linux (elsewhere system libraries may not
+    survive a fork without exec), with no other thread running."""
+    return sys.platform.startswith("linux") and hasattr(os, "fork") and threading.active_count() == 1
 
 
 class Forked:
