@@ -32,18 +32,19 @@ _BREAK = re.compile(rb"[ \t\r\n]")
 _NEWLINE = re.compile(rb"\n")
 
 
-def parse_numbers(data: bytes) -> Array | None:
+def parse_numbers(data: bytes, expected: int | None = None) -> Array | None:
     """The whitespace-separated numbers of ``data`` as ``(N,)`` float64, each correctly rounded
-    (as ``float()`` rounds it, ``-0`` kept negative); ``None`` when a token is no number."""
+    (as ``float()`` rounds it, ``-0`` kept negative); ``None`` when a token is no number, or when
+    there are not ``expected`` numbers (a caller that knows how many there must be saves the
+    count of tokens that otherwise guards against numpy's reader stopping quietly)."""
     parts = []
     for block in _blocks(data, _BREAK):
-        parsed = _parse_block(block)
+        parsed = _parse_block(block, counted=expected is None)
         if parsed is None:
             return None
         parts.append(parsed[0])
-    if len(parts) == 1:
-        return parts[0]
-    return np.concatenate(parts) if parts else np.zeros(0)
+    values = parts[0] if len(parts) == 1 else np.concatenate(parts) if parts else np.zeros(0)
+    return values if expected is None or len(values) == expected else None
 
 
 def parse_rows(data: bytes, size: int, start: int = 0) -> tuple[Array, NDArray[np.intp]] | None:
@@ -144,8 +145,11 @@ def _blocks(data: bytes, cut: re.Pattern[bytes], start: int = 0, stop: int | Non
         start = piece
 
 
-def _parse_block(data: bytes, with_ends: bool = False) -> tuple[Array, NDArray[np.intp] | None] | None:
-    """One block's numbers, and with ``with_ends`` the position of each one's last byte."""
+def _parse_block(
+    data: bytes, with_ends: bool = False, counted: bool = True
+) -> tuple[Array, NDArray[np.intp] | None] | None:
+    """One block's numbers, and with ``with_ends`` the position of each one's last byte;
+    ``counted``: check numpy's reader read every token (else the caller checks the total)."""
     fast = _plain_decimals(data)
     if fast is not None:
         return fast
@@ -154,6 +158,8 @@ def _parse_block(data: bytes, with_ends: bool = False) -> tuple[Array, NDArray[n
     values = _strtod(data)
     if values is None:
         return None
+    if not (with_ends or counted):
+        return values, None
     ends = _token_ends(np.frombuffer(data, dtype=np.uint8))  # numpy's reader can stop quietly ("0 .")
     if len(ends) != len(values):
         return None

@@ -408,7 +408,7 @@ ODD_NUMBERS = ["1e5", "-0", "+.5", "5.", "0.1e-3", "1234567890123456789012345678
        st.lists(st.sampled_from(ODD_NUMBERS), max_size=5))  # fmt: skip
 def test_numbers_parse_as_float_parses_them(values: list[float], odd: list[str]) -> None:
     texts = [repr(v) for v in values] + odd
-    parsed = R._numbers(" ".join(texts).encode())
+    parsed = R._numbers(" ".join(texts).encode(), len(texts))
     assert parsed is not None
     assert [float(x) for x in texts] == parsed.tolist()
 

@@ -145,3 +145,11 @@ def test_rows_parsed_by_two_processes_are_the_rows_parsed_by_one(monkeypatch: py
     assert _same(shared[0], [float(w) for w in text.split()[1:]])
     assert shared[1].tolist() == alone[1].tolist() == [6] * 50
     assert parse_rows(text, 299, start=5) is None and parse_rows(text, 301, start=5) is None
+
+
+def test_a_caller_that_knows_the_count_is_held_to_it() -> None:
+    """With ``expected`` the token count is not taken (the caller's structure gives it), so a
+    reader that stops quietly (numpy's, at "0 .") still cannot pass a short result."""
+    assert parse_numbers(b"0 .", expected=2) is None
+    assert parse_numbers(b"1.5 2.5e3", expected=3) is None
+    assert parse_numbers(b"1.5 2.5e3", expected=2).tolist() == [1.5, 2500.0]  # type: ignore[union-attr]

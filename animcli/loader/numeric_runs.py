@@ -59,10 +59,11 @@ _NUMBER = _Lazy(r"(?<![\w.+-])[-+]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][-+]?[
 _LIST_TOKEN = _Lazy(r"[\[\],]|[^\s\[\],]+")
 
 
-def _numbers(data: bytes) -> np.ndarray | None:
-    """The numbers of ``data`` (separated by anything but number characters), parsed in C and
-    correctly rounded as ``float`` would; ``None`` when one is no number."""
-    return parse_numbers(data.translate(_TO_NUMBERS))
+def _numbers(data: bytes, expected: int) -> np.ndarray | None:
+    """The ``expected`` numbers of ``data`` (separated by anything but number characters), parsed
+    in C and correctly rounded as ``float`` would; ``None`` when one is no number or there are
+    not ``expected``."""
+    return parse_numbers(data.translate(_TO_NUMBERS), expected)
 
 
 # --- blocks: one flow list of numbers ---------------------------------------------------------
@@ -105,8 +106,8 @@ def _block_array(raw: bytes) -> np.ndarray | None:
         return None
     if _items(raw.translate(_TO_N, _SPACES)) != _skeleton(shape):
         return None  # an empty item, or a number glued to a bracket
-    values = _numbers(raw)
-    if values is None or len(values) != int(np.prod(shape)):
+    values = _numbers(raw, int(np.prod(shape)))
+    if values is None:
         return None  # two numbers in one item, or one that is no number
     return values.reshape(shape)
 
@@ -255,8 +256,8 @@ def _run(text: str, start: int, raw: bytes, count: int, line_starts: np.ndarray,
     if [first[i].decode("ascii") for i in numeric] != leaves:
         return None
     if len(numeric) == per:  # every number-character run a number: the lines' numbers in one go
-        values = _numbers(raw)
-        if values is None or len(values) != count * per:
+        values = _numbers(raw, count * per)
+        if values is None:
             return None
         return Run(text, start, line_starts.astype(np.int64), values.reshape(count, per), template, per)
     tokens = raw.translate(_TO_NUMBERS).split()
@@ -267,8 +268,8 @@ def _run(text: str, start: int, raw: bytes, count: int, line_starts: np.ndarray,
             return None
     array = np.empty((count, len(numeric)))
     for j, i in enumerate(numeric):
-        column = _numbers(b" ".join(tokens[i::per]))
-        if column is None or len(column) != count:
+        column = _numbers(b" ".join(tokens[i::per]), count)
+        if column is None:
             return None
         array[:, j] = column
     return Run(text, start, line_starts.astype(np.int64), array, template, len(numeric))
