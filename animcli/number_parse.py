@@ -6,8 +6,9 @@ speed of its float reader) and divided by ``10**k``. While the integer is below 
 ``k <= 22`` both operands are exact, so the one IEEE division is the correctly rounded value,
 the same double ``float()`` gives (Clinger's fast path). Anything else (numbers of different
 lengths, exponents, 17 or more digits, ``inf``) is parsed by ``numpy.fromstring``, whose count
-is checked. Text is parsed in blocks of about a megabyte, so the temporaries stay small
-whatever the file's size.
+is checked (or held to the count the caller knows). Text is parsed in blocks of about a megabyte,
+so the temporaries stay small whatever the file's size; a long table's second half is parsed by
+a forked helper (:mod:`animcli.forked`) meanwhile.
 """
 
 from __future__ import annotations
@@ -58,7 +59,13 @@ def parse_rows(data: bytes, size: int, start: int = 0) -> tuple[Array, NDArray[n
     helper = _fork_rows(data, middle) if middle is not None else None
     stop = len(data) if helper is None else middle
     mine = _rows_into(out, data, start, stop)  # type: ignore[arg-type]
-    theirs = _rows_from(helper, out, mine[0] if mine else size) if helper is not None else (0, [])
+    at = mine[0] if mine else size
+    theirs: tuple[int, list[NDArray[np.intp]]] | None = (0, [])
+    if helper is not None:
+        try:
+            theirs = _rows_from(helper, out, at)
+        except OSError:  # the helper died: its half is parsed here
+            theirs = _rows_into(out[at:], data, stop, len(data))  # type: ignore[arg-type]
     if mine is None or theirs is None or mine[0] + theirs[0] != size:
         return None
     counts = mine[1] + theirs[1]

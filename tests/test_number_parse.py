@@ -153,3 +153,15 @@ def test_a_caller_that_knows_the_count_is_held_to_it() -> None:
     assert parse_numbers(b"0 .", expected=2) is None
     assert parse_numbers(b"1.5 2.5e3", expected=3) is None
     assert parse_numbers(b"1.5 2.5e3", expected=2).tolist() == [1.5, 2500.0]  # type: ignore[union-attr]
+
+
+def test_a_helper_that_dies_leaves_its_half_to_this_process(monkeypatch: pytest.MonkeyPatch) -> None:
+    """If the forked helper ends without its result, this process parses that half itself."""
+    from animcli import forked
+
+    text = ("\n".join(" ".join(f"{i + j / 8:.3f}" for j in range(4)) for i in range(40)) + "\n").encode()
+    monkeypatch.setattr(number_parse, "PARALLEL_BYTES", 100)
+    original = forked.start
+    monkeypatch.setattr(forked, "start", lambda work: original(lambda pipe: None))  # sends nothing
+    got = parse_rows(text, 160)
+    assert got is not None and _same(got[0], [float(w) for w in text.split()])
