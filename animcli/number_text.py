@@ -36,9 +36,6 @@ def format_block(block: NDArray[np.float64], sep: str, precision: int | None, ti
     rows = (block + 0.0).tolist()
     if not rows:
         return ""
-    if precision is None and len(rows[0]):
-        # the list's own repr is the rows' shortest round trips, in one C call
-        return repr(rows)[2:-2].replace("], [", "\n").replace(", ", sep) + "\n"
     if precision is None or not time_column or times_distinct(block[:, 0], precision):
         return "\n".join([sep.join(map(fmt, r)) for r in rows]) + "\n"
     rt = float.__repr__
