@@ -1,4 +1,5 @@
-"""A forked helper process for half of a long parse, its result sent back through a pipe.
+"""Forked helper processes: one for half of a long parse, its result sent back through a pipe,
+or a pool of them (CSV formatting, key reduction), all under one rule for when forking is safe.
 
 Forking costs milliseconds and shares the parent's memory (the text being read), so reading a
 large file's second half in a helper while this process reads the first is nearly free. It is
@@ -12,13 +13,23 @@ import os
 import sys
 import threading
 from collections.abc import Callable
-from typing import IO
+from typing import IO, Any
 
 
 def can_fork() -> bool:
     """Whether a helper can be forked safely here: on Linux (elsewhere system libraries may not
     survive a fork without exec), with no other thread running."""
     return sys.platform.startswith("linux") and hasattr(os, "fork") and threading.active_count() == 1
+
+
+def fork_context() -> Any:
+    """The ``multiprocessing`` context that forks, for a pool of helpers, under the same rule as
+    :func:`start` (``None`` where a helper cannot be forked safely: then work in this process)."""
+    if not can_fork():
+        return None
+    import multiprocessing  # only long work pays for it
+
+    return multiprocessing.get_context("fork")
 
 
 class Forked:

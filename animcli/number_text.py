@@ -15,6 +15,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from .forked import fork_context
+
 PARALLEL_CELLS = 800_000  # numbers in the table below which helper processes are not worth starting
 HELPERS = 2  # formatting processes for a long table (formatting is nearly all of the work)
 
@@ -60,7 +62,7 @@ def formatted_blocks(blocks: Iterable[NDArray[np.float64]], sep: str, precision:
                      expected_cells: int = 0) -> Iterator[str]:  # fmt: skip
     """Text of each block, in order; alternate blocks go to a helper process for large tables
     (``expected_cells``: rows times columns)."""
-    ctx = _fork_context() if expected_cells >= PARALLEL_CELLS else None
+    ctx = fork_context() if expected_cells >= PARALLEL_CELLS else None
     if ctx is None:
         for block in blocks:
             yield format_block(block, sep, precision)
@@ -75,12 +77,3 @@ def formatted_blocks(blocks: Iterable[NDArray[np.float64]], sep: str, precision:
                 yield pending.popleft().get()
         while pending:
             yield pending.popleft().get()
-
-
-def _fork_context() -> Any:
-    import multiprocessing  # only long tables pay for it
-
-    try:
-        return multiprocessing.get_context("fork")
-    except ValueError:  # no fork on this platform
-        return None

@@ -55,6 +55,15 @@ class ParsedChannel:
     rotation: RotationInfo | None = None
 
 
+def _written_euler(rows: np.ndarray, angle_scale: float) -> dict[str, np.ndarray | None]:
+    """The written Euler keys ``(K, 3)`` (file units) as ``RotationChannel`` takes them: degrees
+    kept as written (turned to radians when a mode asks: no second copy of a long take), radians
+    as they are. Both readers build their curves with it, so they give the same samples."""
+    if angle_scale == float(np.pi / 180.0):
+        return {"euler_keys": None, "euler_degrees": rows}
+    return {"euler_keys": rows * angle_scale, "euler_degrees": None}
+
+
 def _is_path(node: yaml.Node) -> bool:
     """Whether a channel's mapping says ``type: path``."""
     return isinstance(node, yaml.MappingNode) and any(
@@ -212,12 +221,9 @@ def _rotation_from_arrays(
                 ctx.file, *_mark(keys.key_node(i)), f"{where}.keys[{i}]", "long-way"))  # fmt: skip
     euler_rows = written if form.ordered and order == channel_order else np.full((k, 3), np.nan)
     options = [{"bezier": channel_css}] * k if channel_css is not None else None
-    # written degrees are kept as written and turned to radians when a mode asks (no second copy);
     # quaternions made from Euler angles are unit already
-    degrees = angle_scale == float(np.pi / 180.0)
     curve = RotationChannel(keys.times, qa, interp, extrapolate, shortest, uniform_list(channel_ease, k), channel_order,
-                            None if degrees else euler_rows * angle_scale, options,
-                            euler_degrees=euler_rows if degrees else None, unit=form.ordered)  # fmt: skip
+                            options=options, unit=form.ordered, **_written_euler(euler_rows, angle_scale))  # fmt: skip
     angles = euler_rows if info.euler_keyed else None
     channel = Channel(name, "rotation", curve, 4, keys.times, curve.modes, angles)
     return ParsedChannel(channel, info)
@@ -511,11 +517,9 @@ def _rotation_channel(
                     "more than 180 degrees from the previous key; with 'shortest: false' it turns the long way",
                     ctx.file, *_mark(keys[i]), f"{where}.keys[{i}]", "long-way"))  # fmt: skip
     rows = np.array(euler_rows)
-    degrees = angle_scale == float(np.pi / 180.0)  # as the array reader builds the curve (the same samples)
     unit = all(ROTATION_FORM_TABLE[f].ordered for f, _ in key_forms)
-    curve = RotationChannel(np.array(times), qa, modes, extrapolate, shortest, eases, order,
-                            None if degrees else rows * angle_scale, options, euler_degrees=rows if degrees else None,
-                            unit=unit)  # fmt: skip
+    curve = RotationChannel(np.array(times), qa, modes, extrapolate, shortest, eases, order, options=options,
+                            unit=unit, **_written_euler(rows, angle_scale))  # fmt: skip
     written = rows if info.euler_keyed else None
     channel = Channel(name, "rotation", curve, 4, np.array(times), modes, written)
     return ParsedChannel(channel, info)

@@ -20,7 +20,6 @@ into it; with ``extrapolate: linear`` the whole frame range is the reduced span.
 from __future__ import annotations
 
 import itertools
-import multiprocessing
 import os
 from collections.abc import Mapping, Sequence
 from concurrent.futures import ProcessPoolExecutor
@@ -35,6 +34,7 @@ from ..clip import Channel, Clip
 from ..curves.rotation import RotationChannel
 from ..curves.scalar import ScalarChannel
 from ..curves.timeline import fold
+from ..forked import fork_context
 from . import INTERPS
 from .cubic_fit import fit_cubic_keys, split_points
 from .fewest_keys import SAFETY, fewest_linear_keys, fewest_slerp_keys, worst_between
@@ -118,11 +118,11 @@ def _run(jobs: list[tuple[str, Channel, float]], frames: Array, interp: str) -> 
     and the platform forks (the channels are independent)."""
     work = sum(min(len(frames), 10**7) + len(ch.key_times) for _, ch, _ in jobs)
     workers = min(os.cpu_count() or 1, PARALLEL_WORKERS, len(jobs))
-    if work < PARALLEL_WORK or workers < 2 or "fork" not in multiprocessing.get_all_start_methods():
+    context = fork_context() if work >= PARALLEL_WORK and workers >= 2 else None
+    if context is None:
         return [_one_channel(_keyed(ch), frames, bound, interp) for _, ch, bound in jobs]
     _JOBS[:], _FRAMES[:] = jobs, [frames]
     try:
-        context = multiprocessing.get_context("fork")
         with ProcessPoolExecutor(workers, mp_context=context) as pool:
             return list(pool.map(_job, range(len(jobs)), [interp] * len(jobs)))
     finally:
