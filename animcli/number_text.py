@@ -1,9 +1,10 @@
 """Numbers to text, fast: shortest round-trip (``repr``) or fixed significant digits.
 
-CPython's shortest-repr formatting (about a microsecond a number here) is nearly all the cost
-of a long table, so its blocks are formatted by two helper processes (forked, so they start in
-milliseconds) while this process samples the next blocks and writes the text. A few blocks are
-in flight at a time and come back in order, so output still streams in bounded memory.
+The shortest round trip is written by ``float_text`` with array operations (the characters of
+``repr``, about three times faster than calling it); fixed digits use ``format``. A long
+table's blocks are formatted by two helper processes (forked, so they start in milliseconds)
+while this process samples the next blocks and writes the text. A few blocks are in flight at
+a time and come back in order, so output still streams in bounded memory.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from .float_text import repr_lines
 from .forked import fork_context
 
 PARALLEL_CELLS = 800_000  # numbers in the table below which helper processes are not worth starting
@@ -34,6 +36,8 @@ def format_block(block: NDArray[np.float64], sep: str, precision: int | None, ti
 
     With ``time_column`` the first column is the sample time, which keeps enough digits to tell
     the samples apart: ``precision`` digits where they already do, else the shortest round trip."""
+    if precision is None and len(sep) == 1:
+        return repr_lines(block, sep)
     fmt = number_formatter(precision)
     rows = (block + 0.0).tolist()
     if not rows:
