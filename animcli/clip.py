@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import re
 from collections.abc import Mapping
-from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -44,41 +43,71 @@ def channel_names(written: list[str | None], unnamed: str) -> list[str]:
     return out
 
 
-@dataclass
 class Channel:
     """One named channel: ``kind`` is ``scalar``, ``vector``, ``rotation`` or ``path``; ``dim`` its
-    width (1, D, 4 quaternion components, or a path's 2 or 3 coordinates)."""
+    width (1, D, 4 quaternion components, or a path's 2 or 3 coordinates).
 
-    name: str
-    kind: str
-    curve: ScalarChannel | RotationChannel | PathChannel
-    dim: int
-    key_times: Array
-    modes: list[str]
-    written_angles: Array | None = None  # (K, 3) Euler keys as written in the channel's order, file units; NaN rows
+    (Plain classes here, not dataclasses: building those costs start-up time.)"""
+
+    __slots__ = ("curve", "dim", "key_times", "kind", "modes", "name", "written_angles")
+
+    def __init__(self, name: str, kind: str, curve: ScalarChannel | RotationChannel | PathChannel, dim: int,
+                 key_times: Array, modes: list[str], written_angles: Array | None = None) -> None:  # fmt: skip
+        self.name = name
+        self.kind = kind
+        self.curve = curve
+        self.dim = dim
+        self.key_times = key_times
+        self.modes = modes
+        self.written_angles = written_angles  # (K, 3) Euler keys as written in the channel's order, file units
+
+    def __repr__(self) -> str:
+        return f"Channel(name={self.name!r}, kind={self.kind!r}, dim={self.dim}, keys={len(self.key_times)})"
 
 
-@dataclass
 class Clip:
     """A clip of format 1. ``units`` applies to angles; times are seconds.
 
     ``sample(times)`` returns ``{name: array}`` with shapes ``(M,)`` (scalar), ``(M, D)``
     (vector) and ``(M, 4)`` (rotation, unit quaternions w, x, y, z).
+
+    ``contents`` lists what else the source file holds (a glTF file's animations); ``marks``
+    maps a channel's name to its line and column in the source.
     """
 
-    channels: dict[str, Channel]
-    name: str = ""
-    fps: float = 30.0
-    units: str = "degrees"
-    start: float = 0.0
-    end: float = 0.0
-    source: str = "<clip>"
-    warnings: list[ClipWarning] = field(default_factory=list)
-    skeleton: Skeleton | None = None
-    render: dict[str, Any] = field(default_factory=dict)
-    rotation_info: dict[str, Any] = field(default_factory=dict)
-    contents: list[str] = field(default_factory=list)  # what else the source file holds (a glTF file's animations)
-    marks: Mapping[str, tuple[int, int]] = field(default_factory=dict)  # channel name -> its line and column
+    def __init__(
+        self,
+        channels: dict[str, Channel],
+        name: str = "",
+        fps: float = 30.0,
+        units: str = "degrees",
+        start: float = 0.0,
+        end: float = 0.0,
+        source: str = "<clip>",
+        warnings: list[ClipWarning] | None = None,
+        skeleton: Skeleton | None = None,
+        render: dict[str, Any] | None = None,
+        rotation_info: dict[str, Any] | None = None,
+        contents: list[str] | None = None,
+        marks: Mapping[str, tuple[int, int]] | None = None,
+    ) -> None:
+        self.channels = channels
+        self.name = name
+        self.fps = fps
+        self.units = units
+        self.start = start
+        self.end = end
+        self.source = source
+        self.warnings: list[ClipWarning] = [] if warnings is None else warnings
+        self.skeleton = skeleton
+        self.render: dict[str, Any] = {} if render is None else render
+        self.rotation_info: dict[str, Any] = {} if rotation_info is None else rotation_info
+        self.contents: list[str] = [] if contents is None else contents
+        self.marks: Mapping[str, tuple[int, int]] = {} if marks is None else marks
+
+    def __repr__(self) -> str:
+        return (f"Clip(name={self.name!r}, channels={list(self.channels)!r}, fps={self.fps}, units={self.units!r}, "
+                f"start={self.start}, end={self.end}, source={self.source!r})")  # fmt: skip
 
     @property
     def angle_scale(self) -> float:

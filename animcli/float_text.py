@@ -32,8 +32,10 @@ WIDTH = 25  # bytes a number's row holds: the longest repr of a double (24) and 
 E_MIN, E_MAX = -4, 14  # decimal exponents written here; repr uses fixed notation for -4 <= e < 16
 _ZERO, _OTHER = 99, 100  # groups for 0.0 and for what is left to repr
 _SPLIT = 134217729.0  # 2**27 + 1, Dekker's splitter
-_QUADS = np.frombuffer("".join(f"{i:04d}" for i in range(10_000)).encode(), dtype="<u4")  # "0000".."9999"
-_TRAILING_ZEROS = np.array([4] + [len(s) - len(s.rstrip("0")) for s in (f"{i:04d}" for i in range(1, 10_000))], np.int8)
+_FOURS = np.arange(10_000)
+# "0000".."9999" as 4-byte words, and the trailing zeros of each written with 4 digits
+_QUADS = ((_FOURS[:, None] // np.array([1000, 100, 10, 1])) % 10 + 48).astype(np.uint8).view("<u4").ravel()
+_TRAILING_ZEROS = sum((_FOURS % 10**j == 0).astype(np.int8) for j in range(1, 5))
 _columns = np.arange(WIDTH)
 # _KEEP[code]: 0xFF on the bytes a row keeps, code = last + WIDTH * (no sign): columns
 # 0|1 .. last (the separator's column)

@@ -16,10 +16,10 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from .float_text import repr_lines
 from .forked import fork_context
 
 PARALLEL_CELLS = 800_000  # numbers in the table below which helper processes are not worth starting
+ARRAY_CELLS = 1_500  # numbers in a block from which the array formatter beats calling repr
 HELPERS = 2  # formatting processes for a long table (formatting is nearly all of the work)
 
 
@@ -36,7 +36,9 @@ def format_block(block: NDArray[np.float64], sep: str, precision: int | None, ti
 
     With ``time_column`` the first column is the sample time, which keeps enough digits to tell
     the samples apart: ``precision`` digits where they already do, else the shortest round trip."""
-    if precision is None and len(sep) == 1:
+    if precision is None and len(sep) == 1 and block.size >= ARRAY_CELLS:
+        from .float_text import repr_lines  # its tables are built on first use: not at start-up
+
         return repr_lines(block, sep)
     fmt = number_formatter(precision)
     rows = (block + 0.0).tolist()

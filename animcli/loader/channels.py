@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import math
 import sys
-from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -36,23 +35,30 @@ ARRAY_KEY_FIELDS = ("t", "v", *ROTATION_FORMS, "angle", "order")  # what keys re
 CHANNEL_TYPES = ("scalar", "vector", "rotation", "path")  # the values of a channel's `type:`
 
 
-@dataclass
 class RotationInfo:
-    """What ``animcli check`` needs to know about a rotation channel beyond its curve."""
+    """What ``animcli check`` needs to know about a rotation channel beyond its curve: the
+    keys written as quaternions (``written_index (n,)`` key indices, ``written_quats (n, 4)`` as
+    written, w, x, y, z)."""
 
-    order: str
-    euler_keyed: bool
-    shortest: bool
-    written_index: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.intp))  # (n,) key indices
-    written_quats: np.ndarray = field(default_factory=lambda: np.zeros((0, 4)))  # (n, 4) as written, w, x, y, z
+    __slots__ = ("euler_keyed", "order", "shortest", "written_index", "written_quats")
+
+    def __init__(self, order: str, euler_keyed: bool, shortest: bool, written_index: np.ndarray | None = None,
+                 written_quats: np.ndarray | None = None) -> None:  # fmt: skip
+        self.order = order
+        self.euler_keyed = euler_keyed
+        self.shortest = shortest
+        self.written_index = np.zeros(0, dtype=np.intp) if written_index is None else written_index
+        self.written_quats = np.zeros((0, 4)) if written_quats is None else written_quats
 
 
-@dataclass
 class ParsedChannel:
     """A channel as read, with what ``check`` needs to know of a rotation channel's keys."""
 
-    channel: Channel
-    rotation: RotationInfo | None = None
+    __slots__ = ("channel", "rotation")
+
+    def __init__(self, channel: Channel, rotation: RotationInfo | None = None) -> None:
+        self.channel = channel
+        self.rotation = rotation
 
 
 def _written_euler(rows: np.ndarray, angle_scale: float) -> dict[str, np.ndarray | None]:

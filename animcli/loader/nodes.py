@@ -11,7 +11,6 @@ import contextlib
 import gc
 import math
 from collections.abc import Iterator
-from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import yaml
@@ -50,11 +49,13 @@ class _Loader(_Base):  # type: ignore[misc, valid-type]
         return TAG + ("seq" if kind is yaml.SequenceNode else "map")
 
 
-@dataclass
 class Ctx:
     """Where the document came from; makes errors that point."""
 
-    file: str
+    __slots__ = ("file",)
+
+    def __init__(self, file: str) -> None:
+        self.file = file
 
     def error(self, node: yaml.Node | None, where: str, message: str) -> ClipError:
         """A :class:`ClipError` at ``node``'s line and column."""

@@ -9,7 +9,6 @@ writers in ``animcli.formats``.
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Iterator
-from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -105,19 +104,19 @@ def _has_frame(curve: object) -> bool:
     return getattr(curve, "orient", "none") != "none"
 
 
-@dataclass
 class TableSpec:
     """What goes into a table: the channels (in file order), the representation, the joints'
-    world origins (``joints``) and the derivatives."""
+    world origins (``joints``) and the derivatives (``derivative`` 0, 1 for velocities or 2 for
+    accelerations too; ``angular``: the frame of rotations' angular velocity, world or body)."""
 
-    clip: Clip
-    names: list[str]
-    rep: Representation
-    derivative: int = 0  # 0, 1 (velocities) or 2 (and accelerations)
-    joints: bool = False
-    angular: str = "world"  # the frame of rotations' angular velocity: world or body
-
-    def __post_init__(self) -> None:
+    def __init__(self, clip: Clip, names: list[str], rep: Representation, derivative: int = 0,
+                 joints: bool = False, angular: str = "world") -> None:  # fmt: skip
+        self.clip = clip
+        self.names = names
+        self.rep = rep
+        self.derivative = derivative
+        self.joints = joints
+        self.angular = angular
         self.extra: Callable[[Array], list[tuple[str, Array]]] | None = None
         if self.joints:
             skeleton = self.clip.skeleton
