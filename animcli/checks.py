@@ -136,7 +136,7 @@ def _near_lock(ch: Channel, order: str, singular: np.ndarray) -> np.ndarray | No
     if len(keys) < 3:
         return None
     q = curve.quats
-    key_dist = np.min(np.abs(rot.euler_from_quat(q, order)[:, 1:2] - singular), axis=1)
+    key_dist = np.min(np.abs(rot.euler_middle_from_quat(q, order)[:, None] - singular), axis=1)
     theta = 2 * np.arccos(np.clip(np.einsum("ij,ij->i", q[1:], q[:-1]), -1.0, 1.0))
     names = distinct(ch.modes[:-1])
     arc = np.array([ROTATION_MODE_TABLE[m].on_arc for m in names])[codes_of(ch.modes[:-1], names)]

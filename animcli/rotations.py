@@ -362,21 +362,7 @@ def euler_from_quat_gimbal(q: ArrayLike, order: str, degrees: bool = False) -> t
     Tait–Bryan ones. Where the middle angle is within ``GIMBAL_EPS`` of a singularity the
     rotation is still represented exactly by setting the third angle to 0, and the flag is set.
     """
-    check_euler_order(order)
-    q = _f(q)
-    extrinsic = order.islower()
-    seq = order.lower() if extrinsic else order.lower()[::-1]
-    i, j, k = (_AXIS_INDEX[c] for c in seq)
-    symmetric = i == k
-    if symmetric:
-        k = 3 - i - j
-    sign = (i - j) * (j - k) * (k - i) // 2
-    w = q[..., 0]
-    qi, qj, qk = q[..., 1 + i], q[..., 1 + j], q[..., 1 + k] * sign
-    if symmetric:
-        a, b, c, d = w, qi, qj, qk
-    else:
-        a, b, c, d = w - qj, qi + qk, qj + w, qk - qi
+    extrinsic, symmetric, sign, (a, b, c, d) = _bernardes_viollet_terms(q, order)
     mid = 2.0 * np.arctan2(np.hypot(c, d), np.hypot(a, b))
     lock0 = np.abs(mid) <= GIMBAL_EPS
     lock_pi = np.abs(mid - np.pi) <= GIMBAL_EPS
@@ -403,6 +389,34 @@ def euler_from_quat_gimbal(q: ArrayLike, order: str, degrees: bool = False) -> t
     if degrees:
         out = np.rad2deg(out)
     return out, lock0 | lock_pi
+
+
+def _bernardes_viollet_terms(q: ArrayLike, order: str) -> tuple[bool, bool, int, tuple[Array, Array, Array, Array]]:
+    """Whether ``order`` is extrinsic and symmetric, its axis permutation's sign, and the four
+    quaternion terms ``a, b, c, d`` of Bernardes & Viollet's method (each ``q.shape[:-1]``)."""
+    check_euler_order(order)
+    q = _f(q)
+    extrinsic = order.islower()
+    seq = order.lower() if extrinsic else order.lower()[::-1]
+    i, j, k = (_AXIS_INDEX[c] for c in seq)
+    symmetric = i == k
+    if symmetric:
+        k = 3 - i - j
+    sign = (i - j) * (j - k) * (k - i) // 2
+    w = q[..., 0]
+    qi, qj, qk = q[..., 1 + i], q[..., 1 + j], q[..., 1 + k] * sign
+    if symmetric:
+        return extrinsic, symmetric, sign, (w, qi, qj, qk)
+    return extrinsic, symmetric, sign, (w - qj, qi + qk, qj + w, qk - qi)
+
+
+def euler_middle_from_quat(q: ArrayLike, order: str) -> Array:
+    """The middle Euler angle ``(...)`` (radians) of quaternions ``(..., 4)`` in ``order``, as
+    ``euler_from_quat`` gives it (``[0, π]`` symmetric, ``[-π/2, π/2]`` Tait–Bryan), without
+    the other two."""
+    _, symmetric, _, (a, b, c, d) = _bernardes_viollet_terms(q, order)
+    mid = 2.0 * np.arctan2(np.hypot(c, d), np.hypot(a, b))
+    return mid if symmetric else mid - np.pi / 2  # type: ignore[no-any-return]
 
 
 def euler_from_quat(q: ArrayLike, order: str, degrees: bool = False) -> Array:

@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 import animcli
@@ -448,3 +448,38 @@ def mutated_examples(draw: st.DrawFn) -> str:
 @given(mutated_examples())
 def test_broken_examples_read_as_the_nodes_read_them(text: str) -> None:
     same(text, "c.json" if text.lstrip().startswith("{") else "c.yaml")
+
+
+@st.composite
+def _list_texts(draw: st.DrawFn) -> str:
+    """A flow list of numbers of depth 1 to 3, then up to three one-character edits: what the
+    array reader must either read exactly as YAML does or leave to YAML."""
+    shape = draw(st.lists(st.integers(1, 3), min_size=1, max_size=3))
+    numbers = iter(draw(st.lists(st.sampled_from(["0", "1.5", "-2", "3e1", ".5", "+4"]), min_size=27, max_size=27)))
+
+    def nested(level: int) -> str:
+        inner = [nested(level + 1) if level + 1 < len(shape) else next(numbers) for _ in range(shape[level])]
+        return "[" + draw(st.sampled_from([",", ", ", " ,"])).join(inner) + "]"
+
+    text = nested(0)
+    for _ in range(draw(st.integers(0, 3))):
+        at = draw(st.integers(0, len(text)))
+        edit = draw(st.sampled_from(["", ",", "[", "]", " ", "1", "-", "."]))
+        text = text[:at] + edit + text[at + (1 if draw(st.booleans()) else 0) :]
+    return text
+
+
+@settings(max_examples=500, deadline=None)
+@given(_list_texts())
+@example("[[1, 2], [3 4,]]")  # two numbers in one item, and an empty one: the counts still agree
+@example("[[1, 2], [,3 4]]")
+@example("[1, 2, 3 4, ]")
+@example("[[1, 2]3, [4]]")
+@example("[[1, 2], 3[4]]")
+def test_a_list_read_as_an_array_is_what_yaml_reads(text: str) -> None:
+    if not text.startswith("[") or R._groups(text, 0, len(text)) != [(0, len(text))]:
+        return  # the reader only ever gets one whole bracketed group
+    array = R._block_array(text.encode("ascii"))
+    if array is None:
+        return
+    assert np.array_equal(array, np.asarray(yaml.safe_load(text), dtype=np.float64))

@@ -141,3 +141,15 @@ def test_spline_with_half_turns_between_keys_stays_finite():
     assert same_rotation(ch.sample(t), q) < 1e-12
     steps = np.linalg.norm(np.diff(rot.quat_sign_continuous(out), axis=0), axis=1)
     assert steps.max() < 0.1  # continuous
+
+
+@pytest.mark.parametrize("order", rot.EULER_ORDERS)
+def test_middle_euler_angle_alone_is_euler_from_quats_middle(order: str) -> None:
+    """check's gimbal-lock prefilter takes only the keys' middle angles: the same numbers as the
+    full conversion's, at and near the singular angles too."""
+    rng = np.random.default_rng(sum(map(ord, order)))
+    q = rot.quat_normalize(rng.normal(size=(500, 4)))
+    lock = rot.quat_from_euler(np.column_stack([rng.uniform(-3, 3, 50), np.full(50, 90.0), rng.uniform(-3, 3, 50)]),
+                               order, degrees=True)  # fmt: skip
+    q = np.concatenate((q, lock, -lock))
+    np.testing.assert_array_equal(rot.euler_middle_from_quat(q, order), rot.euler_from_quat(q, order)[:, 1])

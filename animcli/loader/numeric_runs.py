@@ -17,6 +17,7 @@ a block scalar, as a mapping key) makes the composer read the original text inst
 
 from __future__ import annotations
 
+import functools
 import re
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -122,6 +123,7 @@ def _items(marked: bytes) -> bytes:
     return chars[keep].tobytes()
 
 
+@functools.lru_cache(maxsize=8)
 def _skeleton(shape: tuple[int, ...]) -> bytes:
     """The list of that shape with each number an ``n``: ``[[n,n],[n,n]]``."""
     inner = b"n"
