@@ -168,8 +168,11 @@ def _add(a: Entry, b: Entry) -> Entry:
 
 def _compose(pr: list[list[Entry]], pt: list[Entry], lr: list[list[Entry]], lt: list[Entry]):  # type: ignore[no-untyped-def]
     """``parent · local`` for affine transforms given as 3×3 entries and a translation."""
-    rs = [[_add(_add(_mul(pr[r][0], lr[0][c]), _mul(pr[r][1], lr[1][c])), _mul(pr[r][2], lr[2][c]))
-           for c in range(3)] for r in range(3)]  # fmt: skip
+    if all(type(e) is np.ndarray for row in (*pr, *lr) for e in row):  # two full rotations: no constants to skip
+        rs = [[pr[r][0] * lr[0][c] + pr[r][1] * lr[1][c] + pr[r][2] * lr[2][c] for c in range(3)] for r in range(3)]
+    else:
+        rs = [[_add(_add(_mul(pr[r][0], lr[0][c]), _mul(pr[r][1], lr[1][c])), _mul(pr[r][2], lr[2][c]))
+               for c in range(3)] for r in range(3)]  # fmt: skip
     t = [_add(_add(_add(_mul(pr[r][0], lt[0]), _mul(pr[r][1], lt[1])), _mul(pr[r][2], lt[2])), pt[r]) for r in range(3)]
     return rs, t
 

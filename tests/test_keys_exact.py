@@ -41,3 +41,16 @@ def test_every_rotation_mode_and_ease_hits_its_keys_exactly(mode, ease, keys, rn
     out = rc.sample(t)
     same = np.all(out == rc.quats, axis=1) | np.all(out == -rc.quats, axis=1)
     assert same.all(), np.abs(np.abs(out) - np.abs(rc.quats)).max()
+
+
+@pytest.mark.parametrize("mode", ROTATION_MODES)
+def test_runs_of_key_times_give_what_the_segment_search_gives(mode, rng):
+    """A take sampled at its own frames block by block (runs of the key times) gives the same
+    rows as the general search does for those times: for runs from the first key, mid-take and
+    to the last key."""
+    t = np.cumsum(rng.uniform(0.1, 1.0, 20))
+    q = rng.normal(size=(len(t), 4))
+    rc = animcli.RotationChannel(t, q, mode)
+    general = np.concatenate([rc.sample(t[i : i + 1]) for i in range(len(t))])  # one time: no run to find
+    for a, b in [(0, len(t)), (3, 9), (9, 15), (12, 13), (14, len(t))]:
+        np.testing.assert_array_equal(rc.sample(t[a:b]), general[a:b])

@@ -174,6 +174,13 @@ class RotationChannel(KeyframeCurve):
 
     def _inside(self, t: Array, order: int, hold_ends: bool) -> Array:
         times, q = self.times, self.quats
+        if order == VALUE and self._on_arc and not self._ease_names and len(t):
+            # a run of the keys' own times (a take sampled at its frames, block by block) is a
+            # run of the keys: no search per sample
+            first = int(np.searchsorted(times, t[0]))
+            run = times[first : first + len(t)]
+            if len(run) == len(t) and np.array_equal(run, t):
+                return q[first : first + len(t)].copy()
         seg = segments(times, t)
         u = t - seg.take(self._knots)
         u *= seg.take(self._inv_length)
