@@ -31,6 +31,7 @@ _POW10 = 10.0 ** np.arange(23)  # exact doubles up to 1e22
 _PLAIN_BYTES = b"0123456789.+- \t\r\n"  # the bytes of plain decimals and the spaces between them
 _BREAK = re.compile(rb"[ \t\r\n]")
 _NEWLINE = re.compile(rb"\n")
+_PLACES = re.compile(rb"\.([0-9]*)")  # a point and the digits after it
 
 
 def parse_numbers(data: bytes, expected: int | None = None) -> Array | None:
@@ -199,6 +200,9 @@ def _plain_decimals(data: bytes) -> tuple[Array, NDArray[np.intp]] | None:
     as fast as this one where each number needs its own scale."""
     if not data:
         return None
+    head = _PLACES.findall(data, 0, 256)[:-1]  # the first numbers (the last may be cut off)
+    if len({len(p) for p in head}) > 1:
+        return None  # differing places in the first numbers: no fixed-point table, in microseconds
     text = np.frombuffer(data, dtype=np.uint8)
     dots = np.flatnonzero(text == 46)
     ends = _equal_places_ends(text, dots)
