@@ -80,10 +80,11 @@ class Block:
     array: np.ndarray
 
 
-def _groups(text: str, start: int, stop: int) -> list[tuple[int, int]]:
+def _groups(text: str, start: int, stop: int, raw: bytes | None = None) -> list[tuple[int, int]]:
     """The top-level bracketed groups ``(start, end)`` in ``text[start:stop]`` (whose characters
-    are all list characters), up to the first bracket that closes one opened before ``start``."""
-    buf = np.frombuffer(text[start:stop].encode("ascii"), dtype=np.uint8)
+    are all list characters; ``raw``: those as bytes, when the caller has them), up to the first
+    bracket that closes one opened before ``start``."""
+    buf = np.frombuffer(text[start:stop].encode("ascii") if raw is None else raw, dtype=np.uint8)
     brackets = np.flatnonzero((buf == 91) | (buf == 93))
     depth = np.cumsum(np.where(buf[brackets] == 91, 1, -1))
     negative = np.flatnonzero(depth < 0)
@@ -169,27 +170,28 @@ def json_blocks(text: str) -> tuple[str, dict[str, Block]]:
 def _blocks(text: str, tokens: dict[str, Block | Run], quoted: bool = False) -> str:
     pieces: list[str] = []
     done = 0
-    parsed: dict[str, np.ndarray | None] = {}  # the same list written again (every channel's times)
+    parsed: dict[bytes, np.ndarray | None] = {}  # the same list written again (every channel's times)
     missing = np.zeros(0)
     for m in _BLOCK_START.finditer(text):
-        for start, end in _groups(text, m.start(), m.end()):
+        run = text[m.start() : m.end()].encode("ascii")  # list characters only: ASCII
+        for start, end in _groups(text, m.start(), m.end(), run):
             if end - start < MIN_BLOCK:
                 continue
             before = text[start - 1] if start else "\n"
             if before not in " \t\r\n[{,:" or text[end : end + 1] not in ("", " ", "\t", "\r", "\n", ",", "]", "}"):
                 continue
-            span = text[start:end]
-            array = parsed.get(span, missing)
+            raw = run[start - m.start() : end - m.start()]
+            array = parsed.get(raw, missing)
             if array is missing:
-                array = parsed[span] = _block_array(span.encode("ascii"))
+                array = parsed[raw] = _block_array(raw)
             if array is None or (quoted and not np.all(np.isfinite(array))):
                 continue
             token = f"{TOKEN_PREFIX}{len(tokens)}"
             tokens[token] = Block(text, start, end, array)
             if quoted:
                 token = f'"{token}"'
-            lines = span.count("\n")
-            pad = len(span) - len(token) if not lines else end - (text.rfind("\n", start, end) + 1)
+            lines = raw.count(b"\n")
+            pad = len(raw) - len(token) if not lines else end - (text.rfind("\n", start, end) + 1)
             if _LINE_END.match(text, end):
                 pad = 0  # nothing after it on its line: no column to keep
             pieces.append(text[done:start])
