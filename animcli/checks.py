@@ -136,13 +136,18 @@ def _near_lock(ch: Channel, order: str, singular: np.ndarray) -> np.ndarray | No
     if len(keys) < 3:
         return None
     q = curve.quats
-    key_dist = np.min(np.abs(rot.euler_middle_from_quat(q, order)[:, None] - singular), axis=1)
+    key_dist = _lock_distance(rot.euler_middle_from_quat(q, order), singular)
     theta = 2 * np.arccos(np.clip(np.einsum("ij,ij->i", q[1:], q[:-1]), -1.0, 1.0))
     names = distinct(ch.modes[:-1])
     arc = np.array([ROTATION_MODE_TABLE[m].on_arc for m in names])[codes_of(ch.modes[:-1], names)]
     around = theta + np.concatenate(([0.0], theta[:-1])) + np.concatenate((theta[1:], [0.0]))
     reach = np.where(arc, theta / 2, 2 * around)
     return np.minimum(key_dist[:-1], key_dist[1:]) - reach < 2 * NEAR_LOCK  # type: ignore[no-any-return]
+
+
+def _lock_distance(middle: np.ndarray, singular: np.ndarray) -> np.ndarray:
+    """How far middle Euler angles ``(n,)`` are from the nearer of the two singular ones (radians)."""
+    return np.minimum(np.abs(middle - singular[0]), np.abs(middle - singular[1]))  # type: ignore[no-any-return]
 
 
 def _overshoot(clip: Clip, name: str) -> list[ClipWarning]:
@@ -197,7 +202,7 @@ def _rotation_warnings(clip: Clip, name: str) -> list[ClipWarning]:
         q = ch.curve.sample(t)
         angles, lock = rot.euler_from_quat_gimbal(q, info.order)
         mid = angles[:, 1]
-        dist = np.min(np.abs(mid[:, None] - np.array(singular)), axis=1)
+        dist = _lock_distance(mid, np.array(singular))
         if np.any(lock):
             j = int(np.argmax(lock))
             out.append(ClipWarning(f"passes through gimbal lock of {info.order} at t={t[j]:.6g} (the middle angle "

@@ -153,3 +153,22 @@ def test_middle_euler_angle_alone_is_euler_from_quats_middle(order: str) -> None
                                order, degrees=True)  # fmt: skip
     q = np.concatenate((q, lock, -lock))
     np.testing.assert_array_equal(rot.euler_middle_from_quat(q, order), rot.euler_from_quat(q, order)[:, 1])
+
+
+@pytest.mark.parametrize(
+    ("order", "middle", "near"),
+    [("ZYX", 89.5, 0.5), ("ZYX", -89.7, 0.3), ("ZYX", 85.0, None), ("ZXZ", 0.6, 0.6), ("ZXZ", 179.2, 0.8),
+     ("zxz", 90.0, None)],
+)  # fmt: skip
+def test_check_says_how_near_gimbal_lock_a_channel_comes(order: str, middle: float, near: float | None) -> None:
+    """Within a degree of the singular middle angle (±90° Tait–Bryan, 0° or 180° symmetric) check
+    says how near, at the key that comes nearest; farther away it says nothing."""
+    from animcli.checks import clip_warnings
+
+    keys = "".join(f"      - {{t: {i}, euler: [{10 * i}, {m}, {5 * i}]}}\n" for i, m in enumerate([30, middle, 40]))
+    clip = animcli.loads(f"channels:\n  r:\n    order: {order}\n    interp: slerp\n    keys:\n{keys}")
+    found = [w for w in clip_warnings(clip) if w.code == "near-gimbal-lock"]
+    if near is None:
+        assert not found
+    else:
+        assert len(found) == 1 and f"within {near:.3g} degrees" in found[0].message and "t=1" in found[0].message
