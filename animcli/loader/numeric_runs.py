@@ -139,22 +139,27 @@ def _shape(brackets: bytes) -> tuple[int, ...] | None:
     levels = len(brackets) - len(brackets.lstrip(b"["))
     if levels == 1:
         n = brackets.count(b",") + 1
-        return (n,) if brackets == b"[" + b"," * (n - 1) + b"]" else None
+        return (n,) if brackets == _repeated(b"", n) else None
     if levels == 2:
         row = brackets[1 : brackets.index(b"]") + 1]
         rows = brackets.count(b"[") - 1
         shape: tuple[int, ...] = (rows, row.count(b",") + 1)
-        return shape if brackets == b"[" + b",".join([row] * rows) + b"]" else None
+        return shape if brackets == _repeated(row, rows) else None
     if levels == 3:
         matrix = brackets[1 : brackets.index(b"]]") + 2]
         row = matrix[1 : matrix.index(b"]") + 1]
         height = matrix.count(b"[") - 1
         count = (brackets.count(b"[") - 1) // (height + 1)
         shape = (count, height, row.count(b",") + 1)
-        good = matrix == b"[" + b",".join([row] * height) + b"]"
-        good = good and brackets == b"[" + b",".join([matrix] * count) + b"]"
+        good = matrix == _repeated(row, height) and brackets == _repeated(matrix, count)
         return shape if good else None
     return None
+
+
+@functools.lru_cache(maxsize=16)
+def _repeated(item: bytes, n: int) -> bytes:
+    """``[item,item,...]`` with ``n`` items (a long take's lists share a few of these)."""
+    return b"[" + b",".join([item] * n) + b"]"
 
 
 def json_blocks(text: str) -> tuple[str, dict[str, Block]]:
@@ -190,7 +195,7 @@ def _blocks(text: str, tokens: dict[str, Block | Run], quoted: bool = False) -> 
             tokens[token] = Block(text, start, end, array)
             if quoted:
                 token = f'"{token}"'
-            lines = raw.count(b"\n")
+            lines = raw.count(b"\n") if b"\n" in raw else 0
             pad = len(raw) - len(token) if not lines else end - (text.rfind("\n", start, end) + 1)
             if _LINE_END.match(text, end):
                 pad = 0  # nothing after it on its line: no column to keep
