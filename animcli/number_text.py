@@ -2,21 +2,22 @@
 
 The shortest round trip is written by ``float_text`` with array operations (the characters of
 ``repr``, about three times faster than calling it); fixed digits use ``format``. A long
-table's blocks are formatted by two helper processes (forked, so they start in milliseconds)
-while this process samples the next blocks and writes the text. A few blocks are in flight at
-a time and come back in order, so output still streams in bounded memory.
+table's blocks are formatted by two helper processes (forked, so they start in milliseconds;
+``forked.Helpers``: a pipe pair each, one block at a time, no threads) while this process
+samples the next blocks and writes the text. The blocks come back in order, so output still
+streams in bounded memory, and a closed pipe stops the helpers at once.
 """
 
 from __future__ import annotations
 
 from collections import deque
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Generator, Iterable
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
-from .forked import fork_context
+from .forked import Helpers, can_fork
 
 PARALLEL_CELLS = 800_000  # numbers in the table below which helper processes are not worth starting
 ARRAY_CELLS = 1_500  # numbers in a block from which the array formatter beats calling repr
@@ -60,26 +61,55 @@ def times_distinct(t: NDArray[np.float64], precision: int) -> bool:
     return bool(np.all(printed[1:][differ] != printed[:-1][differ]))
 
 
-def _format_task(args: tuple[Any, str, int | None]) -> str:
-    return format_block(*args)
+def _format_request(args: tuple[Any, str, int | None]) -> bytes:
+    return format_block(*args).encode("ascii")
 
 
 def formatted_blocks(blocks: Iterable[NDArray[np.float64]], sep: str, precision: int | None,
-                     expected_cells: int = 0) -> Iterator[str]:  # fmt: skip
-    """Text of each block, in order; alternate blocks go to a helper process for large tables
-    (``expected_cells``: rows times columns)."""
-    ctx = fork_context() if expected_cells >= PARALLEL_CELLS else None
-    if ctx is None:
+                     expected_cells: int = 0) -> Generator[str, None, None]:  # fmt: skip
+    """Text of each block, in order; for large tables (``expected_cells``: rows times columns)
+    the blocks are formatted by helper processes, each with one block at a time, while this
+    process samples the next block and writes the text. Closing the generator (a failed write)
+    stops the helpers at once; a helper that fails leaves its blocks to this process."""
+    helpers = _helpers() if expected_cells >= PARALLEL_CELLS else None
+    if helpers is None:
         for block in blocks:
             yield format_block(block, sep, precision)
         return
-    with ctx.Pool(HELPERS) as pool:
-        # the helpers format while this process samples the next blocks and writes the text;
-        # a few blocks in flight keep both busy and the memory bounded
-        pending: deque[Any] = deque()
-        for block in blocks:
-            pending.append(pool.apply_async(_format_task, ((block, sep, precision),)))
-            if len(pending) > HELPERS:
-                yield pending.popleft().get()
-        while pending:
-            yield pending.popleft().get()
+    try:
+        blocks = iter(blocks)
+        waiting: deque[tuple[int, NDArray[np.float64]]] = deque()  # helper and its block, in order
+        for i in range(HELPERS):
+            block = next(blocks, None)
+            if block is None:
+                break
+            helpers.send(i, (block, sep, precision))
+            waiting.append((i, block))
+        while waiting:
+            i, block = waiting.popleft()
+            try:
+                text = helpers.receive(i).decode("ascii")
+            except OSError:  # the helper failed: this block, and the rest, are done here
+                helpers.close()
+                yield format_block(block, sep, precision)
+                for _, queued in waiting:
+                    yield format_block(queued, sep, precision)
+                for rest in blocks:
+                    yield format_block(rest, sep, precision)
+                return
+            following = next(blocks, None)
+            if following is not None:
+                helpers.send(i, (following, sep, precision))
+                waiting.append((i, following))
+            yield text
+    finally:
+        helpers.close()
+
+
+def _helpers() -> Helpers | None:
+    if not can_fork():
+        return None
+    try:
+        return Helpers(_format_request, HELPERS)
+    except OSError:
+        return None

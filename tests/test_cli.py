@@ -188,10 +188,13 @@ def test_real_pipeline():
 
 
 def test_closed_pipe_is_quiet(tmp_path):
+    # a long table (formatted by helper processes) into a pipe closed after two lines, a few
+    # times: stopping while a helper writes a block once hung a multiprocessing pool's shutdown
     shell = f"{sys.executable} -c 'from animcli.cli import main; main()' interpolate {EXAMPLE} --fps 20000 | head -2"
-    p = subprocess.run(["bash", "-o", "pipefail", "-c", shell], capture_output=True, text=True, timeout=60)
-    assert p.returncode == 0 and p.stderr == ""
-    assert len(p.stdout.splitlines()) == 2
+    for _ in range(4):
+        p = subprocess.run(["bash", "-o", "pipefail", "-c", shell], capture_output=True, text=True, timeout=60)
+        assert p.returncode == 0 and p.stderr == ""
+        assert len(p.stdout.splitlines()) == 2
 
 
 def test_check(tmp_path):
@@ -287,3 +290,39 @@ def test_many_warnings_of_one_kind_are_counted_not_listed(tmp_path):
     r = animcli_process("check", str(p), "--format", "json")
     assert len(r.stdout.splitlines()) == 2 * 39
     assert animcli_process("check", str(p), "--strict").returncode == 1
+
+
+def test_a_failed_write_stops_the_formatting_helpers_at_once():
+    """A closed pipe while a long table is being formatted by helper processes: the helpers are
+    stopped where the write fails (one may be blocked writing a block's text to this process),
+    and none is left running."""
+    from animcli.forked import can_fork
+    from animcli.formats.delimited import write_csv
+
+    if not can_fork():
+        pytest.skip("no forked helpers on this platform")
+
+    def children() -> list[int]:
+        mine = []
+        for pid in filter(str.isdigit, os.listdir("/proc")):
+            try:
+                with open(f"/proc/{pid}/stat") as fh:
+                    if int(fh.read().rsplit(")", 1)[1].split()[1]) == os.getpid():
+                        mine.append(int(pid))
+            except (OSError, IndexError, ValueError):
+                pass
+        return mine
+
+    class ClosedAfterOne(io.StringIO):
+        def write(self, text: str) -> int:
+            if self.tell() > 0:
+                assert len(children()) >= 2  # the helpers are at work
+                raise BrokenPipeError(32, "Broken pipe")
+            return super().write(text)
+
+    before = children()
+    rows = 400_000
+    blocks = (np.random.default_rng(i).normal(size=(8192, 5)) for i in range(0, rows, 8192))
+    with pytest.raises(BrokenPipeError):
+        write_csv(ClosedAfterOne(), ["t", "a", "b", "c", "d"], blocks, None, rows)
+    assert children() == before

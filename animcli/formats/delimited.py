@@ -22,9 +22,15 @@ def write_delimited(fh: IO[str], header: list[str], blocks: Iterable[Array], sep
                     expected_rows: int = 0) -> None:  # fmt: skip
     """Rows separated by ``sep``, written block by block (each block flushed, for pipes)."""
     fh.write(sep.join(header) + "\n")
-    for text in formatted_blocks(blocks, sep, precision, expected_rows * len(header)):
-        fh.write(text)
-        fh.flush()
+    texts = formatted_blocks(blocks, sep, precision, expected_rows * len(header))
+    try:
+        for text in texts:
+            fh.write(text)
+            fh.flush()
+    finally:
+        # a write that fails (a closed pipe) stops the formatting helpers here and now: left to
+        # the interpreter's exit, their pool's threads may already be frozen and never join
+        texts.close()
 
 
 def write_csv(fh: IO[str], header: list[str], blocks: Iterable[Array], precision: int | None,
