@@ -1,6 +1,7 @@
-"""Forked helper processes: one for half of a long parse, its result sent back through a pipe;
-a few that each answer requests in turn (CSV formatting); or a ``multiprocessing`` pool (key
-reduction); all under one rule for when forking is safe.
+"""Forked helper processes: one for half of a long parse, its result sent back through a pipe,
+or a few that each answer requests in turn (CSV formatting, key reduction); all under one rule
+for when forking is safe. No ``multiprocessing``: its pools run threads, and a pool stopped
+while a worker was writing a result could hang its shutdown for good.
 
 Forking costs milliseconds and shares the parent's memory (the text being read), so reading a
 large file's second half in a helper while this process reads the first is nearly free. It is
@@ -24,16 +25,6 @@ def can_fork() -> bool:
     """Whether a helper can be forked safely here: on Linux (elsewhere system libraries may not
     survive a fork without exec), with no other thread running."""
     return sys.platform.startswith("linux") and hasattr(os, "fork") and threading.active_count() == 1
-
-
-def fork_context() -> Any:
-    """The ``multiprocessing`` context that forks, for a pool of helpers, under the same rule as
-    :func:`start` (``None`` where a helper cannot be forked safely: then work in this process)."""
-    if not can_fork():
-        return None
-    import multiprocessing  # only long work pays for it
-
-    return multiprocessing.get_context("fork")
 
 
 class Forked:
@@ -107,6 +98,14 @@ class Helpers:
         if n < 0:
             raise OSError("a helper process failed")
         return read_exactly(pipe, n)
+
+    def first_ready(self, among: list[int]) -> int:
+        """Which of the helpers ``among`` (each with a request out) answers first."""
+        import select
+
+        pipes = {self._procs[i][2].fileno(): i for i in among}
+        ready, _, _ = select.select(list(pipes), [], [])
+        return pipes[ready[0]]
 
     def close(self) -> None:
         """Stop every helper (at once, whatever it was doing) and wait for it."""

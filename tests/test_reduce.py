@@ -369,3 +369,37 @@ def test_the_written_yaml_uses_the_columnar_key_form(tmp_path: Path) -> None:
     doc = yaml.safe_load(dump(reduced))
     keys = doc["channels"]["x"]["keys"]
     assert set(keys) >= {"t", "v", "in", "out"} and len(keys["t"]) == len(keys["v"])
+
+
+@pytest.mark.parametrize("interp", ["linear", "hermite"])
+def test_helpers_reduce_a_clip_to_the_same_keys_as_this_process(monkeypatch, interp):
+    """The channels shared between forked helpers come back as the same keys, in order, as
+    when this process reduces them all; a helper that fails leaves its channels to this process."""
+    from animcli.forked import can_fork
+    from animcli.reduction import clip_reducer
+
+    if not can_fork():
+        pytest.skip("no forked helpers on this platform")
+    rng = np.random.default_rng(4)
+    t = np.arange(300) / 30.0
+    channels = {f"c{i}": ScalarChannel(t, np.cumsum(rng.normal(size=300)), "linear") for i in range(5)}
+    drift = np.cumsum(rng.normal(size=(300, 4)) * 0.05, axis=0)
+    channels["r"] = RotationChannel(t, drift + np.array([1.0, 0, 0, 0]), "slerp")
+    clip = Clip.from_channels(channels, fps=30.0)
+
+    def keys(reduced):
+        return {name: (ch.key_times.tolist(), ch.modes) for name, ch in reduced.channels.items()}
+
+    monkeypatch.setattr(clip_reducer, "PARALLEL_WORK", 10**12)
+    alone = keys(reduce_clip(clip, interp=interp)[0])
+    monkeypatch.setattr(clip_reducer, "PARALLEL_WORK", 0)
+    assert keys(reduce_clip(clip, interp=interp)[0]) == alone
+
+    def failing(index, interp):
+        if index == 2:
+            raise RuntimeError("a helper's failure")
+        return real(index, interp)
+
+    real = clip_reducer._job
+    monkeypatch.setattr(clip_reducer, "_job", failing)
+    assert keys(reduce_clip(clip, interp=interp)[0]) == alone

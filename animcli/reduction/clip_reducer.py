@@ -21,8 +21,8 @@ from __future__ import annotations
 
 import itertools
 import os
+import pickle
 from collections.abc import Mapping, Sequence
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from typing import Any
 
@@ -34,7 +34,7 @@ from ..clip import Channel, Clip
 from ..curves.rotation import RotationChannel
 from ..curves.scalar import ScalarChannel
 from ..curves.timeline import fold
-from ..forked import fork_context
+from ..forked import Helpers, can_fork
 from . import INTERPS
 from .cubic_fit import fit_cubic_keys, split_points
 from .fewest_keys import SAFETY, fewest_linear_keys, fewest_slerp_keys, worst_between
@@ -118,16 +118,45 @@ def _run(jobs: list[tuple[str, Channel, float]], frames: Array, interp: str) -> 
     and the platform forks (the channels are independent)."""
     work = sum(min(len(frames), 10**7) + len(ch.key_times) for _, ch, _ in jobs)
     workers = min(os.cpu_count() or 1, PARALLEL_WORKERS, len(jobs))
-    context = fork_context() if work >= PARALLEL_WORK and workers >= 2 else None
-    if context is None:
-        return [_one_channel(_keyed(ch), frames, bound, interp) for _, ch, bound in jobs]
-    _JOBS[:], _FRAMES[:] = jobs, [frames]
+    results: list[tuple[_Keys, float, float] | None] = [None] * len(jobs)
+    if work >= PARALLEL_WORK and workers >= 2 and can_fork():
+        _JOBS[:], _FRAMES[:] = jobs, [frames]
+        try:
+            _on_helpers(results, workers, interp)
+        finally:
+            _JOBS.clear()
+            _FRAMES.clear()
+    # what no helper did (none forked, or one failed) is done here
+    return [r if r is not None else _one_channel(_keyed(jobs[i][1]), frames, jobs[i][2], interp)
+            for i, r in enumerate(results)]  # fmt: skip
+
+
+def _on_helpers(results: list[tuple[_Keys, float, float] | None], workers: int, interp: str) -> None:
+    """Fill ``results`` by job on forked helpers, each given the next job when it answers; a
+    helper that fails ends the sharing (the caller does the rest)."""
     try:
-        with ProcessPoolExecutor(workers, mp_context=context) as pool:
-            return list(pool.map(_job, range(len(jobs)), [interp] * len(jobs)))
+        helpers = Helpers(lambda index: pickle.dumps(_job(index, interp)), workers)
+    except OSError:
+        return
+    try:
+        queued = iter(range(len(results)))
+        busy: dict[int, int] = {}  # helper -> its job
+        for h in range(workers):
+            job = next(queued, None)
+            if job is not None:
+                helpers.send(h, job)
+                busy[h] = job
+        while busy:
+            h = helpers.first_ready(list(busy))
+            results[busy.pop(h)] = pickle.loads(helpers.receive(h))
+            job = next(queued, None)
+            if job is not None:
+                helpers.send(h, job)
+                busy[h] = job
+    except OSError:
+        return
     finally:
-        _JOBS.clear()
-        _FRAMES.clear()
+        helpers.close()
 
 
 def _job(index: int, interp: str) -> tuple[_Keys, float, float]:
