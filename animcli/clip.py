@@ -19,7 +19,7 @@ if TYPE_CHECKING:
 
 Array = NDArray[np.float64]
 PATH_PARTS = ("orientation", "heading")  # what a skeleton may take from a path besides its position
-FK_BLOCK = 1024  # samples per block of joint_positions
+FK_BLOCK = 4096  # samples per block of joint_positions (the chains being composed are held for one block)
 NAME_RE = re.compile(r"[A-Za-z_][A-Za-z0-9_-]*\Z")  # channel and joint names: safe as column names
 _UNSAFE = re.compile(r"[^A-Za-z0-9_-]")
 
@@ -190,14 +190,13 @@ class Clip:
         used = sorted(self.skeleton.channels_used())
         joints, dim = self.skeleton.joints, self.skeleton.dim
         out = {j.name: np.empty((len(t), dim)) for j in joints}
-        # block by block, so the samples and every joint's transform are held for one block only
+        # block by block, so the samples and the chains being composed are held for one block only
         for a in range(0, len(t), FK_BLOCK):
             block = t[a : a + FK_BLOCK]
-            poses = self.skeleton.poses(self.sample(block, used), len(block), self.angle_scale)
-            for j, p in zip(joints, poses, strict=True):
-                rows = out[j.name][a : a + len(block)]
+            for k, origin in self.skeleton.origins(self.sample(block, used), len(block), self.angle_scale):
+                rows = out[joints[k].name][a : a + len(block)]
                 for i in range(dim):
-                    rows[:, i] = p.t[i]
+                    rows[:, i] = origin[i]
         return out
 
     def derivative(self, times: ArrayLike, names: list[str] | None = None, angular: str = "world") -> dict[str, Array]:

@@ -9,7 +9,7 @@ once: one batched matrix product per joint, never a loop over frames.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -142,6 +142,28 @@ class Skeleton:
                 rs, t = _compose(parent.rs, parent.t, rs, t)
             out.append(Pose(rs, t, frames))
         return out
+
+    def origins(
+        self, samples: Mapping[str, Array], frames: int, angle_scale: float
+    ) -> Iterator[tuple[int, list[Entry]]]:
+        """Each joint's world origin (its translation entries), as ``(joint index, entries)`` in
+        joint order; inputs as for :meth:`poses`. A joint's transform is let go once its last
+        child has been composed, so only the chains in progress are held."""
+        last_child = [-1] * len(self.joints)
+        for k, joint in enumerate(self.joints):
+            if joint.parent >= 0:
+                last_child[joint.parent] = k
+        held: dict[int, tuple[list[list[Entry]], list[Entry]]] = {}
+        for k, joint in enumerate(self.joints):
+            rs, t = _local(joint, samples, frames, angle_scale)
+            if joint.parent >= 0:
+                parent_rs, parent_t = held[joint.parent]
+                rs, t = _compose(parent_rs, parent_t, rs, t)
+                if last_child[joint.parent] == k:
+                    del held[joint.parent]
+            if last_child[k] >= 0:
+                held[k] = (rs, t)
+            yield k, t
 
     def world(self, samples: Mapping[str, Array], frames: int, angle_scale: float) -> Array:
         """World transforms ``(J, F, 4, 4)``; see ``poses`` for the inputs."""
