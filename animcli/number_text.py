@@ -76,32 +76,40 @@ def formatted_blocks(blocks: Iterable[NDArray[np.float64]], sep: str, precision:
         for block in blocks:
             yield format_block(block, sep, precision)
         return
+    blocks = iter(blocks)
+    waiting: deque[tuple[int, NDArray[np.float64]]] = deque()  # helper and the block sent to it, in order
     try:
-        blocks = iter(blocks)
-        waiting: deque[tuple[int, NDArray[np.float64]]] = deque()  # helper and its block, in order
-        for i in range(HELPERS):
-            block = next(blocks, None)
-            if block is None:
-                break
-            helpers.send(i, (block, sep, precision))
-            waiting.append((i, block))
-        while waiting:
-            i, block = waiting.popleft()
+        failed = False
+        try:
+            for i in range(HELPERS):
+                block = next(blocks, None)
+                if block is None:
+                    break
+                waiting.append((i, block))
+                helpers.send(i, (block, sep, precision))
+        except OSError:
+            failed = True
+        while waiting and not failed:
+            i, block = waiting[0]
             try:
                 text = helpers.receive(i).decode("ascii")
-            except OSError:  # the helper failed: this block, and the rest, are done here
-                helpers.close()
-                yield format_block(block, sep, precision)
-                for _, queued in waiting:
-                    yield format_block(queued, sep, precision)
-                for rest in blocks:
-                    yield format_block(rest, sep, precision)
-                return
+            except OSError:
+                break
+            waiting.popleft()
             following = next(blocks, None)
             if following is not None:
-                helpers.send(i, (following, sep, precision))
                 waiting.append((i, following))
+                try:
+                    helpers.send(i, (following, sep, precision))
+                except OSError:
+                    failed = True
             yield text
+        # a helper failed (or all is done): what is left is formatted here, in order
+        helpers.close()
+        for _, block in waiting:
+            yield format_block(block, sep, precision)
+        for block in blocks:
+            yield format_block(block, sep, precision)
     finally:
         helpers.close()
 

@@ -326,3 +326,52 @@ def test_a_failed_write_stops_the_formatting_helpers_at_once():
     with pytest.raises(BrokenPipeError):
         write_csv(ClosedAfterOne(), ["t", "a", "b", "c", "d"], blocks, None, rows)
     assert children() == before
+
+
+@pytest.mark.parametrize("how", ["dies formatting", "gone before a block is sent"])
+def test_a_table_is_whole_when_a_formatting_helper_dies(monkeypatch, how):
+    """A helper that dies (killed, out of memory) leaves its blocks and the rest to this process:
+    the table is the same, row for row, as one formatted here alone."""
+    from animcli import forked, number_text
+    from animcli.formats.delimited import write_csv
+
+    if not forked.can_fork():
+        pytest.skip("no forked helpers on this platform")
+    rng = np.random.default_rng(9)
+    table = [rng.normal(size=(8192, 5)) for _ in range(12)]
+    alone = io.StringIO()
+    write_csv(alone, ["t", "a", "b", "c", "d"], iter(table), None, 0)  # too small to share: this process
+
+    if how == "dies formatting":
+        real = number_text._format_request
+
+        def request(args):  # runs in the helper
+            if args[0][0, 0] == table[5][0, 0]:
+                os._exit(3)
+            return real(args)
+
+        monkeypatch.setattr(number_text, "_format_request", request)
+    else:  # a stand-in whose fourth send finds its helper gone (a broken pipe)
+
+        class Gone:
+            def __init__(self) -> None:
+                self.sent: dict[int, bytes] = {}
+                self.sends = 0
+
+            def send(self, i, request):
+                self.sends += 1
+                if self.sends == 4:
+                    raise BrokenPipeError(32, "Broken pipe")
+                self.sent[i] = number_text._format_request(request)
+
+            def receive(self, i):
+                return self.sent.pop(i)
+
+            def close(self):
+                pass
+
+        monkeypatch.setattr(number_text, "_helpers", Gone)
+    monkeypatch.setattr(number_text, "PARALLEL_CELLS", 1)  # shared, however short
+    shared = io.StringIO()
+    write_csv(shared, ["t", "a", "b", "c", "d"], iter(table), None, 8192 * 12)
+    assert shared.getvalue() == alone.getvalue()
