@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import os
 import pickle
+import select
 import signal
 import struct
 import sys
@@ -101,8 +102,6 @@ class Helpers:
 
     def first_ready(self, among: list[int]) -> int:
         """Which of the helpers ``among`` (each with a request out) answers first."""
-        import select
-
         pipes = {self._procs[i][2].fileno(): i for i in among}
         ready, _, _ = select.select(list(pipes), [], [])
         return pipes[ready[0]]

@@ -363,7 +363,7 @@ def euler_from_quat_gimbal(q: ArrayLike, order: str, degrees: bool = False) -> t
     rotation is still represented exactly by setting the third angle to 0, and the flag is set.
     """
     extrinsic, symmetric, sign, (a, b, c, d) = _bernardes_viollet_terms(q, order)
-    mid = 2.0 * np.arctan2(np.hypot(c, d), np.hypot(a, b))
+    mid = _angle_of_terms(a, b, c, d)
     lock0 = np.abs(mid) <= GIMBAL_EPS
     lock_pi = np.abs(mid - np.pi) <= GIMBAL_EPS
     half_sum = np.arctan2(b, a)
@@ -415,8 +415,13 @@ def euler_middle_from_quat(q: ArrayLike, order: str) -> Array:
     ``euler_from_quat`` gives it (``[0, π]`` symmetric, ``[-π/2, π/2]`` Tait–Bryan), without
     the other two."""
     _, symmetric, _, (a, b, c, d) = _bernardes_viollet_terms(q, order)
-    mid = 2.0 * np.arctan2(np.hypot(c, d), np.hypot(a, b))
-    return mid if symmetric else mid - np.pi / 2  # type: ignore[no-any-return]
+    mid = _angle_of_terms(a, b, c, d)
+    return mid if symmetric else mid - np.pi / 2
+
+
+def _angle_of_terms(a: Array, b: Array, c: Array, d: Array) -> Array:
+    """The middle angle in ``[0, π]`` of Bernardes & Viollet's terms (before the Tait–Bryan shift)."""
+    return 2.0 * np.arctan2(np.hypot(c, d), np.hypot(a, b))  # type: ignore[no-any-return]
 
 
 def euler_from_quat(q: ArrayLike, order: str, degrees: bool = False) -> Array:

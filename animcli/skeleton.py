@@ -134,21 +134,21 @@ class Skeleton:
     def poses(self, samples: Mapping[str, Array], frames: int, angle_scale: float) -> list[Pose]:
         """Each joint's world transform over all frames, from sampled channels (``name -> (F,)``,
         ``(F, D)`` or ``(F, 4)`` quaternions); angles in file units (``angle_scale`` radians each)."""
-        out: list[Pose] = []
-        for joint in self.joints:
-            rs, t = _local(joint, samples, frames, angle_scale)
-            if joint.parent >= 0:
-                parent = out[joint.parent]
-                rs, t = _compose(parent.rs, parent.t, rs, t)
-            out.append(Pose(rs, t, frames))
-        return out
+        return [Pose(rs, t, frames) for _, rs, t in self._transforms(samples, frames, angle_scale)]
 
     def origins(
         self, samples: Mapping[str, Array], frames: int, angle_scale: float
     ) -> Iterator[tuple[int, list[Entry]]]:
         """Each joint's world origin (its translation entries), as ``(joint index, entries)`` in
-        joint order; inputs as for :meth:`poses`. A joint's transform is let go once its last
-        child has been composed, so only the chains in progress are held."""
+        joint order; inputs as for :meth:`poses`. Only the chains in progress are held."""
+        for k, _, t in self._transforms(samples, frames, angle_scale):
+            yield k, t
+
+    def _transforms(
+        self, samples: Mapping[str, Array], frames: int, angle_scale: float
+    ) -> Iterator[tuple[int, list[list[Entry]], list[Entry]]]:
+        """``(joint index, rs, t)`` of each joint's world transform in joint order; a joint's
+        transform is let go here once its last child has been composed."""
         last_child = [-1] * len(self.joints)
         for k, joint in enumerate(self.joints):
             if joint.parent >= 0:
@@ -163,7 +163,7 @@ class Skeleton:
                     del held[joint.parent]
             if last_child[k] >= 0:
                 held[k] = (rs, t)
-            yield k, t
+            yield k, rs, t
 
     def world(self, samples: Mapping[str, Array], frames: int, angle_scale: float) -> Array:
         """World transforms ``(J, F, 4, 4)``; see ``poses`` for the inputs."""

@@ -28,8 +28,8 @@ def write_delimited(fh: IO[str], header: list[str], blocks: Iterable[Array], sep
             fh.write(text)
             fh.flush()
     finally:
-        # a write that fails (a closed pipe) stops the formatting helpers here and now: left to
-        # the interpreter's exit, their pool's threads may already be frozen and never join
+        # a write that fails (a closed pipe) stops the formatting helpers here and now, not
+        # whenever the generator happens to be collected
         texts.close()
 
 

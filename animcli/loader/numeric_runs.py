@@ -124,12 +124,11 @@ def _items(marked: bytes) -> bytes:
     return chars[keep].tobytes()
 
 
-@functools.lru_cache(maxsize=8)
 def _skeleton(shape: tuple[int, ...]) -> bytes:
     """The list of that shape with each number an ``n``: ``[[n,n],[n,n]]``."""
     inner = b"n"
     for n in reversed(shape):
-        inner = b"[" + b",".join([inner] * n) + b"]"
+        inner = _repeated(inner, n)
     return inner
 
 

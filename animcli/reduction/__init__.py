@@ -1,7 +1,7 @@
 """Key reduction: dense motion as few editable keys within a bound (``animcli reduce``).
 
 ``INTERPS`` is here so the command line can offer the choices without importing the reducer
-(and its process pool) at start-up; the reducer loads when first used."""
+(and its helper processes) at start-up; the reducer loads when first used."""
 
 from __future__ import annotations
 
