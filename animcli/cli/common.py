@@ -74,6 +74,19 @@ def quiet_option(fn: F) -> F:
                         help="No informational lines on standard error (warnings and errors stay).")(fn)  # fmt: skip
 
 
+def force_option(fn: F) -> F:
+    """``--force``: an output file that is read-only is replaced too (its mode is kept)."""
+
+    def remember(_ctx: click.Context, _param: click.Parameter, value: bool) -> bool:
+        from ..output.atomic import REPLACE_READ_ONLY
+
+        REPLACE_READ_ONLY.set(value)
+        return value
+
+    return click.option("--force", is_flag=True, callback=remember, expose_value=False,
+                        help="Replace the output file even when it is read-only.")(fn)  # fmt: skip
+
+
 def debug_option(fn: F) -> F:
     """``--debug``: show the full traceback on errors (the one debug path, added by ``handles_errors``)."""
     return click.option("--debug", is_flag=True, help="Show the full traceback on errors.")(fn)
@@ -98,8 +111,9 @@ def handles_errors(fn: F) -> F:
         except BrokenPipeError:
             _quiet_stdout()
             sys.exit(0)
-        except KeyboardInterrupt:
-            error_line("interrupted; nothing was written")
+        except KeyboardInterrupt as exc:
+            cause = f" by {exc.args[0]}" if exc.args and str(exc.args[0]).startswith("SIG") else ""
+            error_line(f"interrupted{cause}; nothing was written")
             sys.exit(1)
         except click.exceptions.Exit:
             raise

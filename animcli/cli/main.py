@@ -19,6 +19,7 @@ from .common import (
     animation_option,
     check_output_target,
     error_line,
+    force_option,
     handles_errors,
     info,
     pick_channels,
@@ -104,6 +105,7 @@ def cli(ctx: click.Context) -> None:
 @click.option("--precision", type=click.IntRange(1, 17), metavar="DIGITS",
               help="Significant digits (default: shortest exact round trip).")  # fmt: skip
 @max_option("--max-samples", MAX_GRID, "Refuse --fps/--step grids longer than this (explicit --samples are trusted).")
+@force_option
 @quiet_option
 @animation_option
 @handles_errors
@@ -257,6 +259,7 @@ def _diagnostic(item: object, level: str, code: str) -> dict[str, object]:
     "--fps", type=click.FloatRange(min=0, min_open=True), help="BVH: frames per second (default: the clip's)."
 )
 @animation_option
+@force_option
 @quiet_option
 @handles_errors
 def export(clip: str, output: str, max_error: float, max_angle: float, order: str, fps: float | None,
@@ -319,6 +322,7 @@ def _reinterpolate(clip: Clip, mode: str) -> None:
     default=None,
     help="Interpolate the imported keys by MODE instead (each channel kind that has it; e.g. euler).",
 )
+@force_option
 @quiet_option
 @handles_errors
 def import_(source: str, output: str | None, animation: str | None, bvh_offsets: str | None,
@@ -364,6 +368,7 @@ def import_(source: str, output: str | None, animation: str | None, bvh_offsets:
 @click.option("--fps", type=click.FloatRange(min=0, min_open=True),
               help="The reference frame rate (default: the clip's fps).")  # fmt: skip
 @animation_option
+@force_option
 @quiet_option
 @handles_errors
 def reduce(clip: str, output: str | None, max_error: float, max_angle: float, interp: str, channels: str | None,
@@ -451,6 +456,7 @@ def convert(source: str, target: str, values: tuple[float, ...], radians: bool, 
 @click.option("--sphere", is_flag=True, help="Draw each rotation's path of R·x on the unit sphere.")
 @size_option("Picture size in pixels (default 1000 wide, 190 per panel).")
 @animation_option
+@force_option
 @quiet_option
 @handles_errors
 def plot(source: str, output: str, fmt: str | None, channels: str | None, rep: Representation, compare: str | None,
@@ -501,6 +507,7 @@ def plot(source: str, output: str, fmt: str | None, channels: str | None, rep: R
 @click.option("--time", "show_time", is_flag=True, help="Show the current time on every frame.")
 @click.option("--no-joints", is_flag=True, help="Hide the joint dots.")
 @animation_option
+@force_option
 @quiet_option
 @handles_errors
 def render(clip: str, output: str, fps: float | None, size: tuple[int, int] | None, start: float | None,
@@ -664,6 +671,23 @@ def list_(what: str, as_json: bool) -> None:
         click.echo(f"{e['name']:<{width}}  {kind}{e['help']}")
 
 
+def _stop_on_signals() -> None:
+    """SIGTERM and SIGHUP end a command as Ctrl-C does: every temporary file is removed, an
+    existing output stays, one line says so (exit 1)."""
+    import signal
+    import threading
+
+    if threading.current_thread() is not threading.main_thread():
+        return
+
+    def stop(signum: int, _frame: object) -> None:
+        raise KeyboardInterrupt(signal.Signals(signum).name)
+
+    for sig in (signal.SIGTERM, getattr(signal, "SIGHUP", None)):
+        if sig is not None:
+            signal.signal(sig, stop)
+
+
 def main(argv: list[str] | None = None) -> None:
     """Entry point: errors become one line on stderr; exit 0, 1 (bad input, failed work) or 2 (usage)."""
     args = sys.argv[1:] if argv is None else argv
@@ -674,6 +698,7 @@ def main(argv: list[str] | None = None) -> None:
 
         warnings.simplefilter("ignore")
         np.seterr(all="ignore")
+    _stop_on_signals()
     try:
         code = cli.main(args=args, prog_name="animcli", standalone_mode=False)
         if isinstance(code, int) and code:  # ctx.exit(code) returns here without standalone mode
@@ -686,6 +711,10 @@ def main(argv: list[str] | None = None) -> None:
         sys.exit(2)
     except click.exceptions.Abort:
         click.echo("animcli: error: interrupted; nothing was written", err=True)
+        sys.exit(1)
+    except KeyboardInterrupt as exc:  # a signal outside a command (while click parses)
+        cause = f" by {exc.args[0]}" if exc.args else ""
+        click.echo(f"animcli: error: interrupted{cause}; nothing was written", err=True)
         sys.exit(1)
     except click.exceptions.Exit as exc:
         sys.exit(exc.exit_code)

@@ -3,7 +3,8 @@
 A folder is used only when it does not exist yet, is empty, or holds nothing but
 ``frame_*.png`` files (left by an earlier render; those are replaced). Anything else in it,
 and the input's own folder, is refused before any work, so a render never deletes a user's
-files. New frames are written into a hidden temporary folder first and moved into place only
+files. A hidden ``.animcli-*`` folder of frames (what a killed render leaves) is not counted and
+is cleared by the next render. New frames are written into a hidden temporary folder first and moved into place only
 when every frame is done; an existing folder keeps its mode.
 """
 
@@ -16,6 +17,7 @@ import tempfile
 from collections.abc import Callable, Iterable
 
 from ..errors import OutputError
+from ..output.atomic import TEMP_PREFIX
 
 FRAME_PATTERN = "frame_*.png"
 
@@ -46,10 +48,23 @@ def check_frames_folder(folder: str, inputs: Iterable[str] = ()) -> str:
         except OSError as exc:
             raise OutputError(f"{folder}: cannot read: {exc.strerror or exc}") from None
         for name in entries:
+            if _own_temporary(os.path.join(target, name)):
+                continue  # left by a render that was killed: cleared when frames are written
             if not (fnmatch.fnmatchcase(name, FRAME_PATTERN) and os.path.isfile(os.path.join(target, name))):
                 raise OutputError(f"{folder}: holds {name!r}, which is not a frame_*.png file; frames are only "
                                   "written into an empty folder or one of earlier frames")  # fmt: skip
     return target
+
+
+def _own_temporary(path: str) -> bool:
+    """A hidden ``.animcli-*`` folder holding only ``frame_*.png`` files: a killed render's."""
+    name = os.path.basename(path)
+    if not name.startswith(TEMP_PREFIX) or os.path.islink(path) or not os.path.isdir(path):
+        return False
+    try:
+        return all(fnmatch.fnmatchcase(n, FRAME_PATTERN) for n in os.listdir(path))
+    except OSError:
+        return False
 
 
 def _same_folder(a: str, b: str) -> bool:
@@ -69,9 +84,13 @@ def write_frames_folder(folder: str, frames: Iterable[object], count: int,
     """
     target = check_frames_folder(folder)
     exists = os.path.isdir(target)
+    if exists:
+        for name in os.listdir(target):
+            if _own_temporary(os.path.join(target, name)):
+                shutil.rmtree(os.path.join(target, name), ignore_errors=True)
     home = target if exists else os.path.dirname(target)
     try:
-        tmp = tempfile.mkdtemp(prefix=".animcli-", dir=home)
+        tmp = tempfile.mkdtemp(prefix=TEMP_PREFIX, dir=home)
     except OSError as exc:
         raise OutputError(f"{folder}: cannot write: {exc.strerror or exc}") from None
     try:

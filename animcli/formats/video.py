@@ -6,7 +6,8 @@ drawn (memory stays flat in the number of frames), at the exact frame rate (pass
 rational), as ``yuv420p`` with even sizes (an odd width or height gets one more column or row of
 background). MP4 gets ``+faststart`` so it
 plays while it downloads. The file is written beside the target under a temporary name and
-renamed when ffmpeg has finished, so a failed or interrupted render leaves nothing behind.
+renamed only when ffmpeg has exited with status 0 and the file is on disk, so a failed (a full
+disk) or interrupted render leaves nothing behind and an existing file untouched.
 """
 
 from __future__ import annotations
@@ -45,35 +46,69 @@ def require() -> None:
 
 def write(scene: Scene, path: str, fps: float, progress: Progress | None = None, quality: int | None = None) -> None:
     """A video of the scene at ``fps`` frames a second; ``quality`` is the CRF (lower is better;
-    default 20 for H.264, 32 for VP9)."""
+    default 20 for H.264, 32 for VP9). The file replaces ``path`` only when ffmpeg exited with
+    status 0 and the file is on disk; otherwise one :class:`OutputError` line says what failed
+    (ffmpeg's last message, such as "No space left on device") and an existing file stays."""
     require()
     suffix = os.path.splitext(path)[1].lower()
     codec, crf, options = CODECS[suffix]
-    try:
-        with atomic_path(path, suffix) as tmp:
-            _encode(scene, tmp, fps, progress, codec, quality if quality is not None else crf, options)
-    except RuntimeError as exc:  # ffmpeg refused or failed (atomic_path reports OSError itself)
-        raise OutputError(f"{path}: the video encoder failed: {exc}") from None
+    with atomic_path(path, suffix) as tmp:
+        _encode(scene, tmp, path, fps, progress, codec, quality if quality is not None else crf, options)
 
 
-def _encode(scene: Scene, tmp: str, fps: float, progress: Progress | None, codec: str, crf: int,
+def _encode(scene: Scene, tmp: str, path: str, fps: float, progress: Progress | None, codec: str, crf: int,
             options: list[str]) -> None:  # fmt: skip
-    """Stream the scene's frames through ffmpeg into ``tmp``, padded to even sizes."""
+    """Stream the scene's frames through ffmpeg into ``tmp``, padded to even sizes, and check its
+    exit status. ffmpeg runs in a session of its own (a Ctrl-C reaches animcli only, which stops
+    it) with its messages kept in a file, so nothing of it reaches the terminal."""
+    import subprocess
+    import tempfile
+    from fractions import Fraction
+
     import imageio_ffmpeg
 
     width, height = scene.size
     even = (width + width % 2, height + height % 2)
     background = np.array(hex_rgb(scene.background), dtype=np.uint8)
-    writer = imageio_ffmpeg.write_frames(
-        tmp, even, fps=fps, codec=codec, pix_fmt_in="rgb24", pix_fmt_out="yuv420p", quality=None,
-        macro_block_size=1, ffmpeg_log_level="error", output_params=["-crf", str(crf), *options],
-    )  # fmt: skip
-    writer.send(None)  # start ffmpeg
+    rate = Fraction(fps).limit_denominator(1_000_000)
+    command = [
+        imageio_ffmpeg.get_ffmpeg_exe(), "-y", "-nostdin", "-hide_banner", "-loglevel", "error",
+        "-f", "rawvideo", "-pix_fmt", "rgb24", "-s", f"{even[0]}x{even[1]}", "-r", str(rate), "-i", "pipe:0",
+        "-an", "-c:v", codec, "-pix_fmt", "yuv420p", "-crf", str(crf), *options, tmp,
+    ]  # fmt: skip
     padded = np.empty((even[1], even[0], 3), dtype=np.uint8)
     padded[:] = background
-    for k, frame in enumerate(frames(scene, VIDEO_SUPERSAMPLE)):
-        padded[:height, :width] = np.asarray(frame)
-        writer.send(padded)
-        if progress:
-            progress(k + 1, scene.frames)
-    writer.close()
+    with tempfile.TemporaryFile() as log:
+        try:
+            encoder = subprocess.Popen(command, stdin=subprocess.PIPE, stdout=subprocess.DEVNULL, stderr=log,
+                                       start_new_session=True)  # fmt: skip
+        except OSError as exc:
+            raise OutputError(f"{path}: cannot start the video encoder: {exc.strerror or exc}") from None
+        assert encoder.stdin is not None
+        try:
+            try:
+                for k, frame in enumerate(frames(scene, VIDEO_SUPERSAMPLE)):
+                    padded[:height, :width] = np.asarray(frame)
+                    encoder.stdin.write(padded.tobytes())
+                    if progress:
+                        progress(k + 1, scene.frames)
+                encoder.stdin.close()
+            except BrokenPipeError:  # ffmpeg stopped reading: its exit status and message tell why
+                pass
+            status = encoder.wait()
+        except BaseException:
+            encoder.kill()
+            encoder.wait()
+            raise
+        if status != 0:
+            log.seek(0)
+            raise OutputError(f"{path}: the video encoder failed: {_last_message(log.read(), status)}")
+
+
+def _last_message(text: bytes, status: int) -> str:
+    """ffmpeg's last line of error output (what failed), or its exit status."""
+    lines = [ln.strip() for ln in text.decode("utf-8", "replace").splitlines() if ln.strip()]
+    if not lines:
+        return f"ffmpeg exited with status {status}"
+    line = lines[-1]
+    return line if len(line) <= 240 else line[:237] + "..."
