@@ -206,12 +206,12 @@ def _digit_chars(digits: NDArray[np.int64]) -> tuple[NDArray[np.uint8], NDArray[
     for j, g in enumerate((g0, g1, g2, g3, g4)):
         quads[:, j] = _QUADS[g]
     chars = quads.view(np.uint8).reshape(n, 20)[:, 3:]
-    zeros = _TRAILING_ZEROS[g4].astype(np.int64)
+    zeros = _TRAILING_ZEROS[g4].astype(np.int64)  # type: ignore[index]
     more = g4 == 0
     for count, g in ((4, g3), (8, g2), (12, g1)):
         if not more.any():
             break
-        zeros[more] = count + _TRAILING_ZEROS[g[more]]
+        zeros[more] = count + _TRAILING_ZEROS[g[more]]  # type: ignore[index]
         more &= g == 0
     zeros[more] = 16
     return chars, 17 - zeros

@@ -253,7 +253,7 @@ def test_the_animation_is_picked_by_name_or_index_and_yaml_refuses_the_flag() ->
     assert read_clip(path, animation="4").name == "CubicSpline Rotation"
     with pytest.raises(ClipError, match=r"no animation named 'Linear rotation'.*did you mean 'Linear Rotation'"):
         read_clip(path, animation="Linear rotation")
-    with pytest.raises(ClipError, match="no animation 9: the file has 9"):
+    with pytest.raises(ClipError, match=r"no animation 9; the file has 0: .Step Scale., 1: .*8: .Linear Translation."):
         read_clip(path, animation="9")
     with pytest.raises(UsageError, match="--animation applies to gltf files"):
         read_clip(str(Path(__file__).parent.parent / "examples" / "arm.yaml"), animation="0")

@@ -165,27 +165,45 @@ def reader_for(name: str, data: bytes) -> Reader:
     raise ClipError(f"not a file animcli can read (expected {', '.join(READERS)})", file=name)
 
 
-MAX_BYTES = 64 * 1024 * 1024
+MAX_STREAM_BYTES = 1024**3  # a pipe or device (standard input, /dev/zero) is read up to this; files whole
 
 
 def read_bytes(path: str) -> tuple[bytes, str]:
     """The bytes of ``path`` (``-``: standard input) and the name to report it by."""
     if path == "-":
-        return sys.stdin.buffer.read(MAX_BYTES + 1), "<stdin>"
+        if sys.stdin is None:
+            raise ClipError("standard input is closed", file="<stdin>")
+        try:
+            return _read_stream(sys.stdin.buffer, "<stdin>"), "<stdin>"
+        except (OSError, ValueError) as exc:
+            raise ClipError(f"cannot read: {getattr(exc, 'strerror', None) or exc}", file="<stdin>") from None
     return read_file_bytes(path), path
 
 
 def read_file_bytes(path: str) -> bytes:
-    """The bytes of the file ``path`` (``ClipError`` when it cannot be read)."""
+    """The bytes of the file ``path``, all of them (``ClipError`` when it cannot be read). A pipe
+    or device is read up to :data:`MAX_STREAM_BYTES`, and a longer one refused with that figure."""
+    import stat
+
     try:
         with open(path, "rb") as fh:
-            return fh.read(MAX_BYTES + 1)
+            if stat.S_ISREG(os.fstat(fh.fileno()).st_mode):
+                return fh.read()
+            return _read_stream(fh, path)
     except FileNotFoundError:
         raise ClipError("no such file", file=path) from None
     except IsADirectoryError:
         raise ClipError("is a folder, not a clip file", file=path) from None
     except OSError as exc:
         raise ClipError(f"cannot read: {exc.strerror or exc}", file=path) from None
+
+
+def _read_stream(fh: Any, name: str) -> bytes:
+    data = fh.read(MAX_STREAM_BYTES + 1)
+    if len(data) > MAX_STREAM_BYTES:
+        raise ClipError(f"holds more than {MAX_STREAM_BYTES / 1024**3:g} GiB, the most animcli reads from a pipe "
+                        "or device (a file is read whole)", file=name)  # fmt: skip
+    return data
 
 
 def read_clip(path: str, **options: Any) -> Clip:

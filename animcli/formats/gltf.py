@@ -17,6 +17,8 @@ from __future__ import annotations
 import base64
 import json
 import os
+import re
+import stat
 import struct
 from typing import Any
 
@@ -31,8 +33,32 @@ GLB_MAGIC = b"glTF"
 UNIT_TOLERANCE = 5e-4  # |1 - |q||: keys within it are renormalised silently (glTF-Validator's threshold)
 COMPONENTS = {5120: ("<i1", 1, 127.0), 5121: ("<u1", 1, 255.0), 5122: ("<i2", 2, 32767.0),
               5123: ("<u2", 2, 65535.0), 5125: ("<u4", 4, 0.0), 5126: ("<f4", 4, 0.0)}  # fmt: skip
+MAX_ZERO_ELEMENTS = 1 << 24  # elements of an accessor with no bufferView: all zeros, but memory all the same
 WIDTHS = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4}
 PATHS = ("translation", "rotation", "scale", "weights")
+URL_SCHEME = re.compile(r"^[A-Za-z][A-Za-z0-9+.-]*:")
+WINDOWS_DRIVE = re.compile(r"^[A-Za-z]:[\\/]")
+
+
+def short(text: str, width: int = 60) -> str:
+    """``text`` quoted, cut to ``width`` characters for a one-line message."""
+    shown = repr(text)
+    return shown if len(shown) <= width else shown[: width - 4] + "...'"
+
+
+def _kind(value: Any) -> str:
+    """What a JSON value is, for messages (``a string 'abc'``, ``true``, ``an array``)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if value is None:
+        return "null"
+    if isinstance(value, str):
+        return f"a string {short(value, 30)}"
+    if isinstance(value, (int, float)):
+        return f"the number {value!r}" if len(repr(value)) < 30 else "a very long number"
+    if isinstance(value, dict):
+        return "an object"
+    return "an array" if isinstance(value, list) else type(value).__name__
 
 
 def sniff(data: bytes) -> bool:
@@ -58,6 +84,10 @@ class Document:
             raise ClipError("the glTF JSON is not UTF-8 text", file=source) from None
         except json.JSONDecodeError as exc:
             raise ClipError(f"not valid glTF JSON: {exc.msg}", file=source, line=exc.lineno, col=exc.colno) from None
+        except ValueError as exc:  # an integer beyond Python's digit limit
+            raise ClipError(f"not valid glTF JSON: {exc}".split(";")[0], file=source) from None
+        except RecursionError:
+            raise ClipError("not valid glTF JSON: nested too deep", file=source) from None
         if not isinstance(self.json, dict) or not isinstance(self.json.get("asset"), dict):
             raise self.error("", "not a glTF file: no 'asset' object")
         version = str(self.json["asset"].get("version", ""))
@@ -95,95 +125,175 @@ class Document:
 
     def items(self, kind: str) -> list[Any]:
         """The top-level array ``kind`` (``[]`` when absent)."""
-        value = self.json.get(kind, [])
-        if not isinstance(value, list):
-            raise self.error(kind, f"expected an array, found {type(value).__name__}")
-        return value
+        return self.array(self.json.get(kind, []), kind)
 
     def item(self, kind: str, index: Any, where: str) -> dict[str, Any]:
         """``kind[index]``, checked."""
         items = self.items(kind)
         if not isinstance(index, int) or isinstance(index, bool) or not 0 <= index < len(items):
             raise self.error(where, f"{kind} index {index!r} out of range (the file has {len(items)})")
-        entry = items[index]
-        if not isinstance(entry, dict):
-            raise self.error(f"{kind}[{index}]", "expected an object")
-        return entry
+        return self.obj(items[index], f"{kind}[{index}]")
+
+    # typed fields: each either the value asked for or one ClipError at ``where``
+
+    def obj(self, value: Any, where: str) -> dict[str, Any]:
+        """``value`` when it is a JSON object."""
+        if not isinstance(value, dict):
+            raise self.error(where, f"expected an object, found {_kind(value)}")
+        return value
+
+    def array(self, value: Any, where: str) -> list[Any]:
+        """``value`` when it is a JSON array."""
+        if not isinstance(value, list):
+            raise self.error(where, f"expected an array, found {_kind(value)}")
+        return value
+
+    def objects(self, value: Any, where: str) -> list[dict[str, Any]]:
+        """``value`` when it is an array of objects."""
+        return [self.obj(v, f"{where}[{i}]") for i, v in enumerate(self.array(value, where))]
+
+    def integer(self, value: Any, where: str, minimum: int = 0, maximum: int | None = None) -> int:
+        """``value`` when it is an integer (not a boolean) from ``minimum`` to ``maximum``."""
+        if isinstance(value, float) and value.is_integer() and abs(value) < 2**53:
+            value = int(value)  # JSON has one number type: 2.0 is an integer
+        if not isinstance(value, int) or isinstance(value, bool):
+            raise self.error(where, f"expected an integer, found {_kind(value)}")
+        if value < minimum or (maximum is not None and value > maximum):
+            top = f" to {maximum}" if maximum is not None else " or more"
+            raise self.error(where, f"{value} is out of range ({minimum}{top})")
+        return value
+
+    def index(self, value: Any, kind: str, where: str) -> int:
+        """``value`` when it indexes the top-level array ``kind``."""
+        count = len(self.items(kind))
+        if not isinstance(value, int) or isinstance(value, bool) or not 0 <= value < count:
+            raise self.error(where, f"{kind} index {value!r} out of range (the file has {count})")
+        return value
+
+    def numbers(self, value: Any, where: str, count: int | None = None) -> Array:
+        """``value`` when it is an array of ``count`` finite numbers, as floats."""
+        items = self.array(value, where)
+        if count is not None and len(items) != count:
+            raise self.error(where, f"expected {count} numbers, found {len(items)}")
+        for i, v in enumerate(items):
+            if not isinstance(v, (int, float)) or isinstance(v, bool):
+                raise self.error(f"{where}[{i}]", f"expected a number, found {_kind(v)}")
+        try:
+            out = np.array(items, dtype=np.float64)
+        except OverflowError:
+            out = np.array([float("inf")])
+        if not np.all(np.isfinite(out)):
+            raise self.error(where, "holds a number that is not finite (NaN, infinity or beyond a double's range)")
+        return out
+
+    def text(self, value: Any, where: str) -> str:
+        """``value`` when it is a string."""
+        if not isinstance(value, str):
+            raise self.error(where, f"expected a string, found {_kind(value)}")
+        return value
 
     def buffer(self, index: int, where: str) -> bytes:
-        """The bytes of ``buffers[index]``: the GLB's binary chunk, a data URI or a file beside the source."""
+        """The bytes of ``buffers[index]``: the GLB's binary chunk, a data URI or a file inside the
+        model's folder (see :meth:`external`), at most ``byteLength`` of them."""
         if index in self._buffers:
             return self._buffers[index]
         buf = self.item("buffers", index, where)
         here = f"buffers[{index}]"
+        length = self.integer(buf.get("byteLength"), f"{here}.byteLength", minimum=1)
         uri = buf.get("uri")
         if uri is None:
             if index != 0 or self.bin is None:
                 raise self.error(here, "a buffer without a uri is only allowed as buffer 0 of a GLB")
             data = self.bin
-        elif not isinstance(uri, str):
-            raise self.error(f"{here}.uri", "expected a string")
-        elif uri.startswith("data:"):
-            head, _, payload = uri.partition(",")
-            if not head.endswith(";base64"):
-                raise self.error(f"{here}.uri", "only base64 data URIs are supported")
-            try:
-                data = base64.b64decode(payload, validate=True)
-            except ValueError:
-                raise self.error(f"{here}.uri", "the data URI is not valid base64") from None
         else:
-            from urllib.parse import unquote
-
-            folder = os.path.dirname(self.source) if self.source not in ("-", "<stdin>") else "."
-            path = os.path.join(folder, unquote(uri))
-            try:
-                with open(path, "rb") as fh:
-                    data = fh.read()
-            except OSError as exc:
-                raise self.error(f"{here}.uri", f"cannot read the buffer file {uri!r}: {exc.strerror or exc}") from None
-        length = buf.get("byteLength")
-        if not isinstance(length, int) or length > len(data):
-            raise self.error(f"{here}.byteLength", f"byteLength {length!r} but the buffer has {len(data)} bytes")
+            data = self.uri_bytes(self.text(uri, f"{here}.uri"), f"{here}.uri", length)
+        if length > len(data):
+            raise self.error(f"{here}.byteLength", f"byteLength {length} but the buffer has {len(data)} bytes")
         self._buffers[index] = data
         return data
+
+    def uri_bytes(self, uri: str, where: str, limit: int) -> bytes:
+        """The bytes a buffer's or image's ``uri`` names, at most ``limit`` of them: a base64
+        ``data:`` URI, or a relative path (percent-encoded) to a regular file inside the model's
+        folder. URLs are not fetched; absolute paths, ``..`` escapes (symlinks included), NUL
+        and anything but a regular file are refused, each with one :class:`ClipError`."""
+        if uri.startswith("data:"):
+            head, _, payload = uri.partition(",")
+            if not head.endswith(";base64"):
+                raise self.error(where, "only base64 data URIs are supported")
+            try:
+                return base64.b64decode(payload, validate=True)[:limit]
+            except ValueError:
+                raise self.error(where, "the data URI is not valid base64") from None
+        from urllib.parse import unquote
+
+        name = unquote(uri)
+        if "\x00" in name:
+            raise self.error(where, "holds a NUL character, which no file name has")
+        if URL_SCHEME.match(uri) and not WINDOWS_DRIVE.match(uri):
+            scheme = uri.split(":", 1)[0]
+            raise self.error(where, f"{short(uri)} is a {scheme}: URL; animcli fetches nothing (it reads data: "
+                             "URIs and files inside the model's folder)")  # fmt: skip
+        folder = os.path.realpath(os.path.dirname(self.source) if self.source not in ("-", "<stdin>") else ".")
+        if os.path.isabs(name) or name.startswith(("/", "\\")) or WINDOWS_DRIVE.match(name):
+            raise self.error(where, f"{short(uri)} is an absolute path, outside the model's folder {folder}")
+        path = os.path.realpath(os.path.join(folder, name))
+        if os.path.commonpath([folder, path]) != folder:
+            raise self.error(where, f"{short(uri)} is outside the model's folder {folder}")
+        try:
+            fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_NOFOLLOW", 0))
+        except OSError as exc:
+            raise self.error(where, f"cannot read the buffer file {short(uri)}: {exc.strerror or exc}") from None
+        with os.fdopen(fd, "rb") as fh:
+            if not stat.S_ISREG(os.fstat(fd).st_mode):
+                raise self.error(where, f"{short(uri)} is not a regular file")
+            try:
+                return fh.read(limit)
+            except OSError as exc:
+                raise self.error(where, f"cannot read the file {short(uri)}: {exc.strerror or exc}") from None
 
     def _view(self, index: Any, where: str) -> tuple[bytes, int, int, int | None]:
         """``(buffer bytes, start, length, stride)`` of a buffer view, bounds-checked."""
         view = self.item("bufferViews", index, where)
         here = f"bufferViews[{index}]"
-        data = self.buffer(view.get("buffer", -1), f"{here}.buffer")
-        start, length = view.get("byteOffset", 0), view.get("byteLength")
-        if not isinstance(start, int) or not isinstance(length, int) or start < 0 or length < 0:
-            raise self.error(here, "byteOffset and byteLength must be non-negative integers")
+        buffer = self.index(view.get("buffer"), "buffers", f"{here}.buffer")
+        start = self.integer(view.get("byteOffset", 0), f"{here}.byteOffset")
+        length = self.integer(view.get("byteLength"), f"{here}.byteLength", minimum=1)
+        stride = view.get("byteStride")
+        if stride is not None:
+            stride = self.integer(stride, f"{here}.byteStride", minimum=4, maximum=252)
+        data = self.buffer(buffer, f"{here}.buffer")
         if start + length > len(data):
             raise self.error(here, f"bytes {start} to {start + length} lie beyond its buffer ({len(data)} bytes)")
-        stride = view.get("byteStride")
         return data, start, length, stride
 
     def accessor(self, index: Any, where: str) -> Array:
         """An accessor's elements as floats ``(count, components)`` (normalised integers mapped
-        as the specification says, sparse values substituted)."""
+        as the specification says, sparse values substituted). Its count is held to what its
+        buffer view holds; one with no buffer view (all zeros but for sparse values) to
+        :data:`MAX_ZERO_ELEMENTS`."""
         if isinstance(index, int) and index in self._accessors:
             return self._accessors[index]
         acc = self.item("accessors", index, where)
         here = f"accessors[{index}]"
-        kind, ctype, count = acc.get("type"), acc.get("componentType"), acc.get("count")
-        if kind not in WIDTHS:
-            raise self.error(f"{here}.type", f"an animation accessor is SCALAR or VECn, found {kind!r}")
-        if ctype not in COMPONENTS:
-            raise self.error(f"{here}.componentType", f"unknown componentType {ctype!r}")
-        if not isinstance(count, int) or count < 1:
-            raise self.error(f"{here}.count", f"count must be a positive integer, found {count!r}")
+        kind, ctype = acc.get("type"), acc.get("componentType")
+        if not isinstance(kind, str) or kind not in WIDTHS:
+            raise self.error(f"{here}.type", f"an animation accessor is SCALAR or VECn, found {_kind(kind)}")
+        if not isinstance(ctype, int) or isinstance(ctype, bool) or ctype not in COMPONENTS:
+            raise self.error(f"{here}.componentType", f"unknown componentType {_kind(ctype)}")
+        count = self.integer(acc.get("count"), f"{here}.count", minimum=1)
         width = WIDTHS[kind]
         dtype, size, scale = COMPONENTS[ctype]
-        normalized = bool(acc.get("normalized", False))
+        normalized = acc.get("normalized", False)
+        if not isinstance(normalized, bool):
+            raise self.error(f"{here}.normalized", f"expected true or false, found {_kind(normalized)}")
         if "bufferView" in acc:
             data, start, length, stride = self._view(acc["bufferView"], f"{here}.bufferView")
-            offset = acc.get("byteOffset", 0)
+            offset = self.integer(acc.get("byteOffset", 0), f"{here}.byteOffset")
             element = size * width
             step = stride or element
-            if not isinstance(offset, int) or offset < 0 or step < element:
-                raise self.error(here, "byteOffset must be non-negative and byteStride at least one element")
+            if step < element:
+                raise self.error(here, f"byteStride {step} is shorter than one element ({element} bytes)")
             need = offset + step * (count - 1) + element
             if need > length:
                 raise self.error(here, f"{count} elements need {need} bytes of a {length}-byte buffer view")
@@ -191,6 +301,9 @@ class Document:
                              strides=(step, size))  # fmt: skip
             values = raw.astype(np.float64)
         else:
+            if count > MAX_ZERO_ELEMENTS:
+                raise self.error(f"{here}.count", f"{count:,} elements with no bufferView (all zeros): more than the "
+                                 f"{MAX_ZERO_ELEMENTS:,} animcli reads")  # fmt: skip
             values = np.zeros((count, width))
         if "sparse" in acc:
             values = self._sparse(acc["sparse"], values, dtype, size, width, f"{here}.sparse")
@@ -205,22 +318,23 @@ class Document:
         return values
 
     def _sparse(self, sparse: Any, values: Array, dtype: str, size: int, width: int, here: str) -> Array:
-        if not isinstance(sparse, dict) or not isinstance(sparse.get("count"), int) or sparse["count"] < 1:
-            raise self.error(here, "a sparse accessor needs a positive count")
-        n = sparse["count"]
-        idx, vals = sparse.get("indices", {}), sparse.get("values", {})
-        if idx.get("componentType") not in (5121, 5123, 5125):
+        sparse = self.obj(sparse, here)
+        n = self.integer(sparse.get("count"), f"{here}.count", minimum=1, maximum=len(values))
+        idx = self.obj(sparse.get("indices"), f"{here}.indices")
+        vals = self.obj(sparse.get("values"), f"{here}.values")
+        itype = idx.get("componentType")
+        if not isinstance(itype, int) or isinstance(itype, bool) or itype not in (5121, 5123, 5125):
             raise self.error(f"{here}.indices.componentType", "sparse indices are unsigned byte, short or int")
-        idtype, isize, _ = COMPONENTS[idx["componentType"]]
+        idtype, isize, _ = COMPONENTS[itype]
         data, start, length, _ = self._view(idx.get("bufferView"), f"{here}.indices.bufferView")
-        offset = idx.get("byteOffset", 0)
+        offset = self.integer(idx.get("byteOffset", 0), f"{here}.indices.byteOffset")
         if offset + isize * n > length:
             raise self.error(f"{here}.indices", f"{n} indices lie beyond their buffer view")
         indices = np.frombuffer(data, dtype=idtype, count=n, offset=start + offset).astype(np.int64)
         if np.any(indices >= len(values)) or np.any(np.diff(indices) <= 0):
             raise self.error(f"{here}.indices", "sparse indices must increase and lie within the accessor's count")
         data, start, length, _ = self._view(vals.get("bufferView"), f"{here}.values.bufferView")
-        offset = vals.get("byteOffset", 0)
+        offset = self.integer(vals.get("byteOffset", 0), f"{here}.values.byteOffset")
         if offset + size * width * n > length:
             raise self.error(f"{here}.values", f"{n} values lie beyond their buffer view")
         sub = np.frombuffer(data, dtype=dtype, count=n * width, offset=start + offset).reshape(n, width)
@@ -232,20 +346,36 @@ class Document:
 def channel_names(doc: Document) -> list[str]:
     """Each node's name in channel names, by :func:`animcli.clip.channel_names` (an unnamed node
     is ``node<index>``)."""
-    written = [n.get("name") if isinstance(n, dict) and isinstance(n.get("name"), str) else None
-               for n in doc.items("nodes")]  # fmt: skip
+    nodes = doc.objects(doc.json.get("nodes", []), "nodes")
+    written = [doc.text(n["name"], f"nodes[{i}].name") if n.get("name") is not None else None
+               for i, n in enumerate(nodes)]  # fmt: skip
     return names_of(written, "node")
+
+
+def animation(doc: Document, a: int) -> tuple[dict[str, Any], list[dict[str, Any]], list[dict[str, Any]]]:
+    """Animation ``a`` with its samplers and channels, each checked to be an array of objects."""
+    anim = doc.obj(doc.items("animations")[a], f"animations[{a}]")
+    samplers = doc.objects(anim.get("samplers", []), f"animations[{a}].samplers")
+    channels = doc.objects(anim.get("channels", []), f"animations[{a}].channels")
+    return anim, samplers, channels
+
+
+def animation_name(doc: Document, a: int) -> str:
+    """The name of animation ``a`` ("" when it has none)."""
+    name = doc.obj(doc.items("animations")[a], f"animations[{a}]").get("name", "")
+    return doc.text(name, f"animations[{a}].name") if name is not None else ""
 
 
 def animation_list(doc: Document) -> list[tuple[str, int, float]]:
     """``(name, channels, duration)`` of every animation."""
     out = []
-    for a, anim in enumerate(doc.items("animations")):
+    for a in range(len(doc.items("animations"))):
+        _, samplers, channels = animation(doc, a)
         duration = 0.0
-        for s, sampler in enumerate(anim.get("samplers", [])):
+        for s, sampler in enumerate(samplers):
             t = doc.accessor(sampler.get("input"), f"animations[{a}].samplers[{s}].input")
             duration = max(duration, float(t[-1, 0]))
-        out.append((str(anim.get("name", "")), len(anim.get("channels", [])), duration))
+        out.append((animation_name(doc, a), len(channels), duration))
     return out
 
 
@@ -256,25 +386,28 @@ def pick_animation(doc: Document, animation: str | int | None) -> int:
         raise doc.error("animations", "the file has no animations")
     if animation is None:
         return 0
+    names = [animation_name(doc, a) for a in range(len(anims))]
+    listed = "; the file has " + ", ".join(f"{i}: {short(n, 40) if n else '(unnamed)'}" for i, n in enumerate(names))
     if isinstance(animation, int) or str(animation).isdigit():
         index = int(animation)
         if not 0 <= index < len(anims):
-            raise doc.error("animations", f"no animation {index}: the file has {len(anims)} (0 to {len(anims) - 1})")
+            raise doc.error("animations", f"no animation {index}{listed}")
         return index
-    names = [str(a.get("name", "")) for a in anims]
     if animation not in names:
         from ..errors import suggestion
 
-        raise doc.error("animations", f"no animation named {animation!r}{suggestion(str(animation), names)}")
+        raise doc.error("animations", f"no animation named {animation!r}{suggestion(str(animation), names)}{listed}")
     return names.index(str(animation))
 
 
 def read(data: bytes, source: str, animation: str | int | None = None) -> Any:
     """The clip of one animation of a glTF file (``animation``: name or index, default 0)."""
+    from ..loader.nodes import collector_paused
     from .gltf_clip import clip_of
 
-    doc = Document(data, source)
-    return clip_of(doc, pick_animation(doc, animation))
+    with collector_paused():  # a file of 10⁵ nodes builds 10⁶ small objects, and holds no cycles
+        doc = Document(data, source)
+        return clip_of(doc, pick_animation(doc, animation))
 
 
 Keys = tuple[str, str, Array, Array, Any]  # path, interpolation, times, values, tangents
@@ -283,17 +416,16 @@ Keys = tuple[str, str, Array, Array, Any]  # path, interpolation, times, values,
 def sampler_keys(doc: Document, a: int, c: int, channel: dict[str, Any], node_weights: int) -> Keys:
     """One channel's ``(path, interpolation, times (K,), values (K, D), tangents (in, out) or None)``,
     checked; rotations as w, x, y, z."""
-    anim = doc.json["animations"][a]
+    _, samplers, _ = animation(doc, a)
     where = f"animations[{a}].channels[{c}]"
-    samplers = anim.get("samplers", [])
     s = channel.get("sampler")
-    if not isinstance(s, int) or not 0 <= s < len(samplers):
+    if not isinstance(s, int) or isinstance(s, bool) or not 0 <= s < len(samplers):
         raise doc.error(f"{where}.sampler", f"sampler {s!r} out of range (the animation has {len(samplers)})")
     sampler = samplers[s]
     here = f"animations[{a}].samplers[{s}]"
     interp = sampler.get("interpolation", "LINEAR")
-    if interp not in ("STEP", "LINEAR", "CUBICSPLINE"):
-        raise doc.error(f"{here}.interpolation", f"unknown interpolation {interp!r}")
+    if not isinstance(interp, str) or interp not in ("STEP", "LINEAR", "CUBICSPLINE"):
+        raise doc.error(f"{here}.interpolation", f"unknown interpolation {_kind(interp)}")
     t = doc.accessor(sampler.get("input"), f"{here}.input")
     if t.shape[1] != 1:
         raise doc.error(f"{here}.input", "the input accessor must be SCALAR times")
@@ -302,7 +434,7 @@ def sampler_keys(doc: Document, a: int, c: int, channel: dict[str, Any], node_we
         i = int(np.argmax(np.diff(times) <= 0)) + 1
         raise doc.error(f"{here}.input", f"times must increase: element {i} ({times[i]:g}) after {times[i - 1]:g}")
     out = doc.accessor(sampler.get("output"), f"{here}.output")
-    path = channel["target"]["path"]
+    path = str(doc.obj(channel.get("target"), f"{where}.target").get("path"))
     per_key = 3 if interp == "CUBICSPLINE" else 1
     if path == "weights":
         width = node_weights or max(1, len(out) // (len(times) * per_key))

@@ -15,11 +15,11 @@ import yaml
 
 from ..clip import Clip
 from ..errors import ClipError, ClipWarning
-from ..formats import MAX_BYTES
 from . import nodes as N
 from .channels import ParsedChannel, RotationInfo, parse_channel
 
 CHANNEL_LEVEL_FIELDS = ("interp", "keys", "extrapolate", "type", "order", "shortest", "ease", "points", "timing")
+MAX_BYTES = 64 * 1024 * 1024  # a YAML or JSON clip's text (BVH and glTF files are read whole, however large)
 TOP_FIELDS = ("animcli", "name", "fps", "units", "start", "end", "channels", "skeleton", "render")
 
 
@@ -45,7 +45,9 @@ def _decode(text: str | bytes, source: str) -> str:
     if isinstance(text, str):
         return text
     if len(text) > MAX_BYTES:
-        raise ClipError(f"file larger than {MAX_BYTES // (1024 * 1024)} MiB", file=source)
+        size = f"{len(text) / (1024 * 1024):.1f} MiB"
+        raise ClipError(f"a YAML or JSON clip is at most {MAX_BYTES // (1024 * 1024)} MiB, and this one has "
+                        f"{size} (BVH and glTF files of any size are read)", file=source)  # fmt: skip
     try:
         return text.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
