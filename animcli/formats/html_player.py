@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import html
 import json
+import re
 from collections.abc import Callable
 from importlib import resources
 from typing import Any
@@ -85,13 +86,31 @@ def payload(scene: Scene, fps: float, keys: list[float]) -> dict[str, Any]:
     }  # fmt: skip
 
 
+PLACEHOLDER = re.compile(r"__(TITLE|DATA|W|H)__")
+SCRIPT_ESCAPES = {"<": "\\u003c", ">": "\\u003e", "&": "\\u0026", "\u2028": "\\u2028", "\u2029": "\\u2029"}
+
+
+def script_json(data: Any) -> str:
+    """``data`` as JSON that is safe inside a ``<script>`` element: ``<``, ``>``, ``&`` and the
+    line separators U+2028/2029 written as ``\\u`` escapes, so no text in it (``</script>``,
+    ``<!--<script>``) can end or change the element; ``JSON.parse`` reads it back unchanged."""
+    text = json.dumps(data, separators=(",", ":"), ensure_ascii=False)
+    return re.sub("[<>&\u2028\u2029]", lambda m: SCRIPT_ESCAPES[m.group(0)], text)
+
+
+def fill(template: str, title: str, data: Any, size: tuple[int, int]) -> str:
+    """The page: every placeholder of ``template`` replaced in one pass, so nothing a value holds
+    (a title of ``__DATA__``) is read as a placeholder again; the title HTML-escaped."""
+    values = {"TITLE": html.escape(title, quote=True), "DATA": script_json(data), "W": str(int(size[0])),
+              "H": str(int(size[1]))}  # fmt: skip
+    return PLACEHOLDER.sub(lambda m: values[m.group(1)], template)
+
+
 def write(scene: Scene, path: str, fps: float, progress: Progress | None = None, keys: list[float] | None = None,
           title: str = "animcli") -> None:  # fmt: skip
     """The player page for ``scene`` at ``fps``; ``keys`` are marked on the time slider."""
-    data = json.dumps(payload(scene, fps, keys or []), separators=(",", ":"))
     template = resources.files("animcli.formats").joinpath("player_page.html").read_text(encoding="utf-8")
-    page = template.replace("__TITLE__", html.escape(title)).replace("__DATA__", data.replace("</", "<\\/"))
-    page = page.replace("__W__", str(scene.size[0])).replace("__H__", str(scene.size[1]))
+    page = fill(template, title, payload(scene, fps, keys or []), scene.size)
     with atomic_file(path, "w") as fh:
         fh.write(page)
     if progress:
