@@ -8,9 +8,12 @@ as quaternions w, x, y, z with their own signs, per-key tangents of ``hermite`` 
 
 from __future__ import annotations
 
+import functools
+import re
 from typing import Any
 
 import numpy as np
+import yaml
 
 from ..clip import Channel, Clip
 from ..curves.keyframe_curve import distinct
@@ -31,16 +34,35 @@ def _list(values: Any) -> str:
     return "[" + ", ".join(_list(row) for row in arr) + "]"
 
 
+PLAIN = re.compile(r"[A-Za-z_][A-Za-z0-9_-]*\Z")
+RESERVED = {"true", "false", "yes", "no", "on", "off", "null", "y", "n"}  # what YAML 1.1 reads as non-strings
+
+
 def _name(text: str) -> str:
-    """A mapping key or plain value YAML reads as this text."""
-    return text if text and all(c.isalnum() or c in "_-" for c in text) else '"' + text.replace('"', '\\"') + '"'
+    """A mapping key or value YAML reads back as exactly this text: plain when it is a safe name,
+    otherwise a double-quoted scalar from PyYAML's own emitter (every character that is not
+    printable, or is a line break, escaped)."""
+    if PLAIN.match(text) and text.lower() not in RESERVED:
+        return text
+    return _quoted(text)
+
+
+@functools.lru_cache(maxsize=4096)
+def _quoted(text: str) -> str:
+    dumped = yaml.dump(text, Dumper=yaml.SafeDumper, default_style='"', width=1 << 30, allow_unicode=True)
+    return dumped.removesuffix("\n...\n").removesuffix("\n")
+
+
+def _comment(text: str) -> str:
+    """``text`` for a ``#`` comment: as it is when it is one printable line, else quoted."""
+    return text if text.isprintable() else _quoted(text)
 
 
 def dump(clip: Clip) -> str:
     """The YAML text of ``clip`` (format 1)."""
-    out = [f"# written by animcli from {clip.source}", "animcli: 1", f"name: {_name(clip.name)}",
-           f"fps: {_num(clip.fps)}", f"units: {clip.units}", f"start: {_num(clip.start)}", f"end: {_num(clip.end)}",
-           "channels:"]  # fmt: skip
+    out = [f"# written by animcli from {_comment(clip.source)}", "animcli: 1", f"name: {_name(clip.name)}",
+           f"fps: {_num(clip.fps)}", f"units: {_name(clip.units)}", f"start: {_num(clip.start)}",
+           f"end: {_num(clip.end)}", "channels:"]  # fmt: skip
     for name, ch in clip.channels.items():
         out += _channel(name, ch)
     if clip.skeleton is not None:
@@ -73,7 +95,7 @@ def _mode(modes: list[str]) -> tuple[str | None, list[str] | None]:
 def _path(name: str, ch: Channel) -> list[str]:
     """A path channel: its points (bezier: with handles), curve settings, frame and timing."""
     path = ch.curve
-    lines = [f"  {name}:", "    type: path", f"    interp: {path.interp}"]  # type: ignore[union-attr]
+    lines = [f"  {_name(name)}:", "    type: path", f"    interp: {path.interp}"]  # type: ignore[union-attr]
     if path.interp == "bezier":  # type: ignore[union-attr]
         ins, outs = path.handles  # type: ignore[union-attr, misc]
         pts = ", ".join(f"{{at: {_list(p)}, in: {_list(i)}, out: {_list(o)}}}"
@@ -95,7 +117,7 @@ def _channel(name: str, ch: Channel) -> list[str]:
     if ch.kind == "path":
         return _path(name, ch)
     curve = ch.curve
-    lines = [f"  {name}:", f"    type: {ch.kind}"]
+    lines = [f"  {_name(name)}:", f"    type: {ch.kind}"]
     one, per_key = _mode(list(curve.modes))
     if one is not None:
         lines.append(f"    interp: {one}")
@@ -140,7 +162,7 @@ def _skeleton(sk: Skeleton) -> list[str]:
     def write(i: int, depth: int) -> None:
         j = sk.joints[i]
         pad = "  " * depth
-        lines.append(f"{pad}{j.name}:")
+        lines.append(f"{pad}{_name(j.name)}:")
         lines.extend(f"{pad}  {line}" for line in _joint(j, sk.dim))
         if children.get(i):
             lines.append(f"{pad}  children:")
@@ -154,8 +176,8 @@ def _skeleton(sk: Skeleton) -> list[str]:
 
 def _bound(value: Any) -> str:
     if isinstance(value, str):
-        return value
-    return "[" + ", ".join(v if isinstance(v, str) else _num(v) for v in value) + "]"
+        return _name(value)
+    return "[" + ", ".join(_name(v) if isinstance(v, str) else _num(v) for v in value) + "]"
 
 
 def _joint(j: Joint, dim: int) -> list[str]:
@@ -163,7 +185,7 @@ def _joint(j: Joint, dim: int) -> list[str]:
     r = j.rotate
     if r.kind == "channel" or (r.kind == "angle" and isinstance(r.angle, str) and r.angle.endswith(".heading")):
         bound = r.channel if r.kind == "channel" else str(r.angle)
-        lines.append(f"rotate: {bound.removesuffix('.orientation').removesuffix('.heading')}")  # a path's own frame
+        lines.append(f"rotate: {_name(bound.removesuffix('.orientation').removesuffix('.heading'))}")  # a path's frame
     elif r.kind == "quat":
         lines.append(f"rotate: {{quat: {_bound(r.values)}}}")
     elif r.kind == "euler":
