@@ -248,6 +248,9 @@ def read(data: bytes, source: str, bvh_offsets: str = "replace") -> Clip:
     curves: dict[str, ScalarChannel | RotationChannel] = {}
     skeleton: list[Joint] = []
     written: dict[str, tuple[str, Array]] = {}  # rotation channels: their order and the file's degrees
+    child_offsets: dict[int, list[Array]] = {}  # each joint's children's OFFSETs, found in one pass
+    for c in joints:
+        child_offsets.setdefault(c.parent, []).append(c.offset)
     for index, (j, name) in enumerate(zip(joints, names, strict=True)):
         cols = {c: j.first_channel + k for k, c in enumerate(j.channels)}
         translate: list[float | str] | str = list(j.offset.tolist())
@@ -271,8 +274,8 @@ def read(data: bytes, source: str, bvh_offsets: str = "replace") -> Clip:
                                                          unit=True)  # fmt: skip
             written[f"{name}_rotation"] = (full, angles)
             rotate = Rotate("channel", channel=f"{name}_rotation")
-        shapes = [Shape("polyline", points=np.array([[0.0, 0.0, 0.0], tip])) for tip in
-                  [*(c.offset for c in joints if c.parent == index), *j.ends]]  # fmt: skip
+        shapes = [Shape("polyline", points=np.array([[0.0, 0.0, 0.0], tip]))
+                  for tip in [*child_offsets.get(index, ()), *j.ends]]  # fmt: skip
         skeleton.append(Joint(name, j.parent, translate, rotate, [1.0, 1.0, 1.0], shapes))
     if not curves:
         raise ClipError("the file has no channels", file=source)
