@@ -13,11 +13,12 @@ import numpy as np
 import pytest
 from click.testing import CliRunner
 
+from animcli import loads
 from animcli.cli.main import cli
 from animcli.clip import Clip
 from animcli.curves.rotation import RotationChannel
 from animcli.curves.scalar import ScalarChannel
-from animcli.formats import read_clip
+from animcli.formats import read_clip, read_clip_bytes
 from animcli.formats.gltf_export import reduce_keys, write
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -204,3 +205,37 @@ def test_three_js_plays_what_animcli_samples(example: Path | None, tmp_path: Pat
                 assert np.max(np.abs(np.abs(np.einsum("ij,ij->i", ours, theirs)) - 1)) < 1e-6, name
             else:
                 np.testing.assert_allclose(theirs, ours, atol=1e-5, err_msg=name)
+
+
+def _kinked(rng: np.random.Generator | None = None) -> str:
+    """A sine-out vector channel with a key off the bake grid: its eased segment arrives flat and
+    the next leaves steep, so the curve kinks at the key (issue 25, 10b)."""
+    if rng is None:
+        times, values = [0.0, 0.8842, 2.0], [[0, 0, 0], [1, 2, 0.5], [0, 0, 0]]
+    else:
+        times = np.sort(rng.uniform(0.05, 1.95, 3)).tolist()
+        times = [0.0, *times, 2.0]
+        values = rng.uniform(-2, 2, (len(times), 3)).tolist()
+    keys = ", ".join(f"[{t!r}, {v}]" for t, v in zip(times, values, strict=True))
+    return f"""animcli: 1
+fps: 30
+channels:
+  p: {{type: vector, interp: sine-out, keys: [{keys}]}}
+skeleton:
+  root: {{translate: p, draw: [[0, 0, 0], [0, 0, 1]], children: {{tip: {{translate: [0, 0, 1]}}}}}}
+"""
+
+
+@pytest.mark.parametrize("seed", [None, 1, 2, 3, 4, 5, 6])
+def test_a_bake_keeps_kinks_between_grid_times_and_reports_what_it_measured(seed: int | None) -> None:
+    clip = loads(_kinked(None if seed is None else np.random.default_rng(seed)), "kink.yaml")
+    data, report = write(clip, "kink.glb", 1e-4, 0.01)
+    back = read_clip_bytes(data, "kink.glb")
+    t = np.unique(np.concatenate([np.linspace(0, 2, 40001), clip.channels["p"].key_times]))
+    source = clip.sample(t)["p"]
+    baked = back.sample(t)["root_translation"]
+    worst = float(np.max(np.abs(source - baked)))
+    assert worst <= 1e-4 * 1.05 + 1e-6, worst  # float32 keys; the grid missed a kink by 15-700x
+    stated = [float(line.rsplit("max error ", 1)[1]) for line in report if line.startswith("p: baked")]
+    assert stated and max(stated) <= 1e-4
+    assert worst <= max(stated) * 1.5 + 1e-6  # the report measured it, between the grid times too

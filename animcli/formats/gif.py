@@ -69,6 +69,7 @@ class PaletteMap:
         return index.astype(np.uint8)
 
 
+GIF_PIXEL_BUDGET = 1 << 30  # frames x width x height held while a GIF is written (its encoder keeps every frame)
 GIF_MAX_FPS = 50.0  # browsers play shorter delays than 20 ms as 100 ms
 GIF_MAX_DELAY_CS = 65535  # a GIF delay is a 16-bit count of 10 ms units
 
@@ -99,6 +100,12 @@ def write(scene: Scene, path: str, fps: float, progress: Progress | None = None)
     """An animated GIF that loops forever, ``fps`` frames a second (at most 50; see :func:`gif_delays`)."""
     from PIL import Image
 
+    width, height = scene.size
+    held = scene.frames * width * height
+    if held > GIF_PIXEL_BUDGET:
+        raise LimitError(f"a GIF of {scene.frames:,} frames at {width}x{height} holds {held:,} pixels while it is "
+                         f"written, more than the {GIF_PIXEL_BUDGET:,} animcli allows; lower --size or --fps, or write "
+                         "a video or PNG frames, which stream")  # fmt: skip
     palette = palette_for(scene)
     to_index = PaletteMap(palette)
     flat = palette.reshape(-1).tolist()

@@ -28,11 +28,13 @@ from ..clip import Clip
 from ..curves.rotation import RotationChannel
 from ..curves.scalar import ScalarChannel
 from ..curves.scalar_modes import SCALAR_MODE_TABLE
-from ..errors import ClipError
+from ..errors import ClipError, LimitError
 from ..skeleton import Joint, rotation_quats
 
 Array = NDArray[np.float64]
 BAKE_RATE = 240.0  # samples per second of a baked channel's fine grid (at least 16 per segment)
+MAX_BAKE_SAMPLES = 5_000_000  # samples of one baked track's grid (a 5.8-hour clip at BAKE_RATE)
+BAKE_ROUNDS = 6  # rounds of adding times where the check between grid samples shows an excess
 LINEAR_ROTATIONS = ("slerp", "axis-angle")
 
 
@@ -302,40 +304,72 @@ def _split_half_turns(t: Array, q: Array) -> tuple[Array, Array]:
 # --- baking: sample finely, keep the keys the error bound needs -------------------------------
 
 
-def _bake(clip: Clip, node: int, path: str, name: str, sample: Any, bound: float, rotation: bool) -> Track:
+def bake_grid(clip: Clip) -> Array:
+    """The times a baked track is sampled at: ``BAKE_RATE`` a second over the clip, with every key
+    time of every channel inside it (a key is where a curve may kink: a grid that steps over it
+    misses it); :class:`LimitError` past ``MAX_BAKE_SAMPLES``, before any is made."""
     start, end = max(clip.start, 0.0), max(clip.end, max(clip.start, 0.0))
     count = max(int(np.ceil((end - start) * BAKE_RATE)) + 1, 2)
-    t = np.linspace(start, end, count)
-    v = sample(t)
-    if rotation:
-        v = rot.quat_shortest_path(v)
-    keep = reduce_keys(t, v, np.deg2rad(bound) if rotation else bound, rotation)
-    err = _error(t, v, keep, rotation)
+    if count > MAX_BAKE_SAMPLES:
+        raise LimitError(f"baking {end - start:g} s at {BAKE_RATE:g} samples a second takes {count:,} samples, more "
+                         f"than the {MAX_BAKE_SAMPLES:,} animcli bakes; shorten the clip (start, end)")  # fmt: skip
+    keys = [ch.key_times for ch in clip.channels.values()]
+    t = np.unique(np.concatenate([np.linspace(start, end, count), *keys]))
+    return t[(t >= start) & (t <= end)]
+
+
+def _bake(clip: Clip, node: int, path: str, name: str, sample: Any, bound: float, rotation: bool) -> Track:
+    """LINEAR (rotations: slerp) keys within ``bound`` of ``sample`` (degrees for rotations): keys
+    chosen on :func:`bake_grid`, the error measured there and at three times between each pair
+    of its samples; where those show an excess, they join the grid and the keys are chosen again."""
+    from ..reduction.clip_reducer import check_grid
+
+    limit = np.deg2rad(bound) if rotation else bound
+    t = bake_grid(clip)
+    for _ in range(BAKE_ROUNDS):
+        v = _sampled(sample, t, rotation)
+        keep = reduce_keys(t, v, limit, rotation)
+        fine, _ = check_grid(t)
+        dev = _deviation_at(fine, _sampled(sample, fine, rotation), t[keep], v[keep], rotation)
+        err = float(np.max(dev)) if len(dev) else 0.0
+        if err <= limit:
+            break
+        t = np.union1d(t, fine[dev > limit])
     err_text = f"{np.rad2deg(err):.3g} degrees" if rotation else f"{err:.3g}"
     values = _xyzw(v[keep]) if rotation else v[keep]
     return Track(node, path, "LINEAR", t[keep], values, None,
                  f"{name}: baked, LINEAR, {len(keep)} keys, max error {err_text}")  # fmt: skip
 
 
-def _interpolated(t: Array, v: Array, keep: NDArray[np.intp], rotation: bool) -> Array:
-    seg = np.clip(np.searchsorted(t[keep], t, side="right") - 1, 0, max(len(keep) - 2, 0))
-    a, b = keep[seg], keep[np.minimum(seg + 1, len(keep) - 1)]
-    u = np.where(b > a, (t - t[a]) / np.where(b > a, t[b] - t[a], 1.0), 0.0)
+def _sampled(sample: Any, t: Array, rotation: bool) -> Array:
+    v = sample(t)
+    return rot.quat_shortest_path(v) if rotation else v  # type: ignore[no-any-return]
+
+
+def _between(key_t: Array, key_v: Array, t: Array, rotation: bool) -> Array:
+    """The keys ``(key_t, key_v)`` interpolated at ``t``: linear, or slerp for rotations."""
+    k = len(key_t)
+    seg = np.clip(np.searchsorted(key_t, t, side="right") - 1, 0, max(k - 2, 0))
+    nxt = np.minimum(seg + 1, k - 1)
+    span = key_t[nxt] - key_t[seg]
+    u = np.clip(np.where(span > 0, (t - key_t[seg]) / np.where(span > 0, span, 1.0), 0.0), 0.0, 1.0)
+    a, b = key_v[seg], key_v[nxt]
     if not rotation:
-        return v[a] + (v[b] - v[a]) * u[:, None]  # type: ignore[no-any-return]
-    theta, perp = rot.great_arc(v[a], v[b])
-    return v[a] * np.cos(u * theta)[:, None] + perp * np.sin(u * theta)[:, None]  # type: ignore[no-any-return]
+        return a + (b - a) * u[:, None]  # type: ignore[no-any-return]
+    theta, perp = rot.great_arc(a, b)
+    return a * np.cos(u * theta)[:, None] + perp * np.sin(u * theta)[:, None]  # type: ignore[no-any-return]
 
 
-def _deviation(t: Array, v: Array, keep: NDArray[np.intp], rotation: bool) -> Array:
-    w = _interpolated(t, v, keep, rotation)
+def _deviation_at(t: Array, v: Array, key_t: Array, key_v: Array, rotation: bool) -> Array:
+    """How far the keys' interpolation is from ``v`` at ``t`` (rotations: the angle, radians)."""
+    w = _between(key_t, key_v, t, rotation)
     if rotation:
         return 2 * np.arccos(np.clip(np.abs(np.einsum("ij,ij->i", w, v)), 0.0, 1.0))  # type: ignore[no-any-return]
     return np.max(np.abs(w - v), axis=1)  # type: ignore[no-any-return]
 
 
-def _error(t: Array, v: Array, keep: NDArray[np.intp], rotation: bool) -> float:
-    return float(np.max(_deviation(t, v, keep, rotation))) if len(t) else 0.0
+def _deviation(t: Array, v: Array, keep: NDArray[np.intp], rotation: bool) -> Array:
+    return _deviation_at(t, v, t[keep], v[keep], rotation)
 
 
 def reduce_keys(t: Array, v: Array, bound: float, rotation: bool) -> NDArray[np.intp]:

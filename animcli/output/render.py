@@ -1,6 +1,7 @@
 """Rasterising a scene into frames: the pixels stage of ``render``.
 
-Frames are drawn with Pillow (which imageio and matplotlib bring) at 3× the target size and
+Frames are drawn with Pillow (which imageio and matplotlib bring) at 3× the target size (less for
+frames so large that it would pass ``MAX_DRAWN_PIXELS``) and
 box-filtered down, which antialiases every edge. The animation writers of ``animcli.formats``
 (GIF, PNG frames) take these frames.
 """
@@ -9,10 +10,13 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 
+import numpy as np
+
 from .posed import GRID_COLOR, hex_rgb
 from .scene import TRAIL_COLOR, Item, Scene, label_color
 
 SUPERSAMPLE = 3
+MAX_DRAWN_PIXELS = 40_000_000  # pixels of one supersampled frame (8000x8000 at 3x was 1.7 GB); larger ones take less
 
 
 def frames(scene: Scene, supersample: int = SUPERSAMPLE) -> Iterator[object]:
@@ -21,7 +25,7 @@ def frames(scene: Scene, supersample: int = SUPERSAMPLE) -> Iterator[object]:
     from PIL import Image, ImageDraw, ImageFont
 
     width, height = scene.size
-    ss = supersample
+    ss = max(1, min(supersample, int(np.sqrt(MAX_DRAWN_PIXELS / (width * height)))))  # large frames: less
     big = (width * ss, height * ss)
     lw = max(1, round(scene.line_width * ss))
     try:

@@ -34,6 +34,7 @@ from ..clip import Channel, Clip
 from ..curves.rotation import RotationChannel
 from ..curves.scalar import ScalarChannel
 from ..curves.timeline import fold
+from ..errors import LimitError
 from ..forked import Helpers, can_fork
 from . import INTERPS
 from .cubic_fit import fit_cubic_keys, split_points
@@ -42,6 +43,7 @@ from .fewest_keys import SAFETY, fewest_linear_keys, fewest_slerp_keys, worst_be
 Array = NDArray[np.float64]
 Index = NDArray[np.intp]
 CHECKS_BETWEEN = 3  # check-grid points between neighbouring reference times
+MAX_REFERENCE_FRAMES = 2_000_000  # frames of a reference grid (a 20,000-frame take is 100 times below)
 PARALLEL_WORK = 200_000  # reference samples over all channels above which two processes share them
 PARALLEL_WORKERS = 2
 SPARSE = 4  # a source with at most one key per this many frames: cubic fits start from its keys
@@ -90,6 +92,11 @@ def reduce_clip(
     for name in names:
         if name not in clip.channels:
             raise ValueError(f"no channel {name!r}")
+    count = (clip.end - clip.start) * rate
+    if not count <= MAX_REFERENCE_FRAMES:
+        span = clip.end - clip.start
+        raise LimitError(f"the reference grid at {rate:g} fps over {span:g} s holds {count:,.0f} frames, more than "
+                         f"the {MAX_REFERENCE_FRAMES:,} animcli reduces; give a lower --fps")  # fmt: skip
     frames = frame_times(clip.start, clip.end, rate)
     jobs = [(name, clip.channels[name], np.deg2rad(max_angle) if clip.channels[name].kind == "rotation" else max_error)
             for name in clip.channels if name in names and clip.channels[name].kind != "path"]  # fmt: skip
