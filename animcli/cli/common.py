@@ -98,7 +98,9 @@ def handles_errors(fn: F) -> F:
     @functools.wraps(fn)
     def wrapper(*args: Any, debug: bool = False, **kwargs: Any) -> Any:
         try:
-            return fn(*args, **kwargs)
+            result = fn(*args, **kwargs)
+            sys.stdout.flush()  # a full or closed standard output fails here, as an error, not at exit
+            return result
         except UsageError as exc:  # the same line and exit 2 as click's own usage errors
             if debug:
                 _print_exc()
@@ -111,6 +113,11 @@ def handles_errors(fn: F) -> F:
         except BrokenPipeError:
             _quiet_stdout()
             sys.exit(0)
+        except OSError as exc:  # standard output closed, full (>/dev/full) or failing
+            if debug:
+                _print_exc()
+            error_line(os_error_line(exc))
+            sys.exit(1)
         except KeyboardInterrupt as exc:
             cause = f" by {exc.args[0]}" if exc.args and str(exc.args[0]).startswith("SIG") else ""
             error_line(f"interrupted{cause}; nothing was written")
@@ -129,6 +136,58 @@ def handles_errors(fn: F) -> F:
             sys.exit(1)
 
     return debug_option(wrapper)  # type: ignore[return-value]
+
+
+def os_error_line(exc: OSError) -> str:
+    """The one line for an ``OSError`` that reached the command line: a file's with its name,
+    else one of writing standard output (the only stream written without a name)."""
+    if exc.filename:
+        return f"{exc.filename}: {exc.strerror or exc}"
+    return f"cannot write to standard output: {exc.strerror or exc}"
+
+
+class ClosedStream:
+    """Standard output when the process was started with it closed (``>&-``): every write fails
+    with one ``OSError`` ("standard output is closed"), so a command's data is never silently
+    lost; its descriptor is held by ``/dev/null`` so no file opened later takes it."""
+
+    def __init__(self, name: str) -> None:
+        self.name = name
+
+    def _closed(self, *_args: Any, **_kwargs: Any) -> Any:
+        import errno
+
+        raise OSError(errno.EBADF, f"{self.name} is closed")
+
+    write = writelines = _closed
+
+    @property
+    def buffer(self) -> Any:
+        return self
+
+    def flush(self) -> None:
+        """Nothing to flush."""
+
+    def isatty(self) -> bool:
+        """Never a terminal."""
+        return False
+
+
+def guard_standard_streams() -> None:
+    """Give every closed standard descriptor (0, 1, 2) ``/dev/null``, so that no file animcli opens
+    becomes one of them (a closed fd 1 made the first output file standard output); a closed
+    standard output becomes a :class:`ClosedStream` (writing fails), a closed standard input
+    stays ``None`` (reading ``-`` says it is closed)."""
+    for fd in (0, 1, 2):
+        try:
+            os.fstat(fd)
+        except OSError:
+            null = os.open(os.devnull, os.O_RDWR)
+            if null != fd:
+                os.dup2(null, fd)
+                os.close(null)
+            if fd == 1:
+                sys.stdout = ClosedStream("standard output")  # type: ignore[assignment]
 
 
 def _quiet_stdout() -> None:

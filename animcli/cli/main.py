@@ -16,12 +16,15 @@ from ..formats import READERS, writers
 from ..reduction import INTERPS
 from ..rotation_forms import FORM_NAMES, ROTATION_FORM_TABLE, Representation
 from .common import (
+    _quiet_stdout,
     animation_option,
     check_output_target,
     error_line,
     force_option,
+    guard_standard_streams,
     handles_errors,
     info,
+    os_error_line,
     pick_channels,
     progress_bar,
     quiet_option,
@@ -131,7 +134,7 @@ def interpolate(clips: tuple[str, ...], output: str | None, fps: float | None, s
     """
     import os
 
-    from ..errors import AnimcliError
+    from ..errors import AnimcliError, OutputError
     from ..formats import writer_for
     from ..timegrid import TimeGrid
 
@@ -150,12 +153,23 @@ def interpolate(clips: tuple[str, ...], output: str | None, fps: float | None, s
     if output in (None, "-"):
         raise click.UsageError("several clips need -o FOLDER/ (one table each, named after the clip)")
     assert output is not None
-    os.makedirs(output, exist_ok=True)
+    if os.path.exists(output) and not os.path.isdir(output):
+        raise click.UsageError(f"several clips need -o FOLDER/, and {output} is a file")
     writer = writer_for(None, "table", fmt)
-    failed = False
+    targets: dict[str, str] = {}
     for clip in clips:
         stem = "stdin" if clip == "-" else os.path.splitext(os.path.basename(clip))[0]
         target = os.path.join(output, stem + writer.suffixes[0])
+        if target in targets:
+            raise click.UsageError(f"{targets[target]} and {clip} would both be written to {target}; "
+                                   "give clips of different names, or one at a time")  # fmt: skip
+        targets[target] = clip
+    try:
+        os.makedirs(output, exist_ok=True)
+    except OSError as exc:
+        raise OutputError(f"{output}: cannot make the folder: {exc.strerror or exc}") from None
+    failed = False
+    for target, clip in targets.items():
         try:
             check_output_target(target, [clip])
             _interpolate_one(clip, target, writer, sampling, *table)
@@ -648,6 +662,7 @@ def list_entries(what: str) -> list[dict[str, str]]:
 @click.argument("what", type=click.Choice(LISTS))
 @click.option("--json", "as_json", is_flag=True, help="One JSON array of {name, kind, help}.")
 @quiet_option
+@handles_errors
 def list_(what: str, as_json: bool) -> None:
     """List the names animcli knows, each with one line about it.
 
@@ -699,10 +714,24 @@ def main(argv: list[str] | None = None) -> None:
         warnings.simplefilter("ignore")
         np.seterr(all="ignore")
     _stop_on_signals()
+    guard_standard_streams()
     try:
         code = cli.main(args=args, prog_name="animcli", standalone_mode=False)
+        sys.stdout.flush()  # list, --help, --version: a full or closed output fails here, not at exit
         if isinstance(code, int) and code:  # ctx.exit(code) returns here without standalone mode
             sys.exit(code)
+    except BrokenPipeError:  # a reader that stopped early (animcli list modes | head -1): done
+        _quiet_stdout()
+        sys.exit(0)
+    except SystemExit as exc:
+        # click ends a closed pipe under --help or --version itself, with exit 1, having wrapped stdout
+        if exc.code == 1 and type(sys.stdout).__name__.endswith("PacifyFlushWrapper"):
+            _quiet_stdout()
+            sys.exit(0)
+        raise
+    except OSError as exc:
+        error_line(os_error_line(exc))
+        sys.exit(1)
     except click.exceptions.UsageError as exc:
         hint = f" (see 'animcli {exc.ctx.info_name} --help')" if exc.ctx is not None and exc.ctx.parent else ""
         if exc.ctx is not None and exc.ctx.parent is None:
@@ -717,6 +746,13 @@ def main(argv: list[str] | None = None) -> None:
         click.echo(f"animcli: error: interrupted{cause}; nothing was written", err=True)
         sys.exit(1)
     except click.exceptions.Exit as exc:
+        try:
+            sys.stdout.flush()
+        except BrokenPipeError:
+            _quiet_stdout()
+        except OSError as err:
+            error_line(os_error_line(err))
+            sys.exit(1)
         sys.exit(exc.exit_code)
     except click.ClickException as exc:
         click.echo(f"animcli: error: {exc.format_message()}", err=True)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from typing import Any, TypeVar
 
@@ -63,6 +64,8 @@ class NumberList(click.ParamType):
             self.fail(f"expected {self.what}, found {value!r}", param, ctx)
         if not values or (self.count is not None and len(values) != self.count):
             self.fail(f"expected {self.what}", param, ctx)
+        if not all(math.isfinite(v) for v in values):
+            self.fail(f"expected finite numbers, found {value!r}", param, ctx)
         return values
 
 

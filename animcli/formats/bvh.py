@@ -27,6 +27,7 @@ from ..skeleton import Joint, Rotate, Shape, Skeleton
 
 Array = NDArray[np.float64]
 AXES = ("X", "Y", "Z")
+MIN_FRAME_TIME = 1e-9  # seconds: a billion frames a second (a shorter time overflows its rate)
 CHANNEL_NAMES = {f"{a}{kind}" for a in AXES for kind in ("position", "rotation")}
 
 
@@ -152,8 +153,8 @@ def parse(data: bytes, source: str) -> tuple[list[BvhJoint], Array, float]:
     if len(time_words) != 3 or [w.upper() for w in time_words[:2]] != ["FRAME", "TIME:"]:
         raise lines.error("expected 'Frame Time: SECONDS' after Frames", col=1)
     frame_time = float(_floats(time_words[2:], lines)[0])
-    if not frame_time > 0:
-        raise lines.error(f"Frame Time must be positive, found {frame_time:g}")
+    if not MIN_FRAME_TIME <= frame_time < float("inf"):
+        raise lines.error(f"Frame Time must be a number of seconds from {MIN_FRAME_TIME:g}, found {frame_time:g}")
     frames = _motion(lines, data, head_end, count, columns)
     return joints, frames, frame_time
 

@@ -55,6 +55,10 @@ class Track:
 def export(clip: Clip, max_error: float = 1e-4, max_angle: float = 0.01) -> tuple[dict[str, Any], bytes, list[str]]:
     """The glTF JSON (without its buffer's uri), the binary buffer, and one report line per channel."""
     nodes, tracks, unused = _nodes_and_tracks(clip, max_error, max_angle)
+    if not nodes or not tracks:
+        what = f"no channel of it drives a node ({', '.join(unused)})" if unused else "no channel of it moves a node"
+        raise ClipError(f"nothing to export: {what}; give the clip a skeleton bound to its channels, or rotation "
+                        "channels", file=clip.source)  # fmt: skip
     blob = bytearray()
     views: list[dict[str, Any]] = []
     accessors: list[dict[str, Any]] = []

@@ -35,7 +35,11 @@ _DECODER = JSONDecoder()
 
 
 def _int(text: str) -> int | float:
-    """A JSON integer; ``-0`` stays negative zero, as YAML reads it."""
+    """A JSON integer; ``-0`` stays negative zero, as YAML reads it; one of more digits than
+    Python converts to an integer (4,300) is read as the float it is (infinite, then refused
+    where it stands)."""
+    if len(text) > 4000:
+        return float(text)
     return -0.0 if text == "-0" else int(text)
 
 

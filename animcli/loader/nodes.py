@@ -134,6 +134,8 @@ def _compose_text(text: str, ctx: Ctx, tokens: dict[str, R.Block | R.Run] | None
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         problem = exc.problem or exc.context or "invalid YAML"
+        if "nesting depth" in problem:  # libyaml's limit on nested lists and mappings
+            problem = "nested too deep (lists and mappings inside each other more than 1,000 levels)"
         line = mark.line + 1 if mark else None
         col = mark.column + 1 if mark else None
         raise ClipError(f"YAML syntax: {problem}{_syntax_hint(problem, text, line)}", file=ctx.file, line=line,
@@ -374,7 +376,9 @@ def number(node: yaml.Node, ctx: Ctx, where: str, finite: bool = True) -> float:
                 raise ctx.error(node, where, f"expected a number, found {describe(node)}") from None
             value = parsed
         if finite and not math.isfinite(value):
-            raise ctx.error(node, where, f"expected a finite number, found {node.value}")
+            text = str(node.value)
+            shown = text if len(text) <= 40 else f"{text[:12]}... ({len(text):,} characters)"
+            raise ctx.error(node, where, f"expected a finite number, found {shown}")
         return value
     raise ctx.error(node, where, f"expected a number, found {describe(node)}")
 

@@ -34,7 +34,7 @@ from ..clip import Channel, Clip
 from ..curves.rotation import RotationChannel
 from ..curves.scalar import ScalarChannel
 from ..curves.timeline import fold
-from ..errors import LimitError
+from ..errors import ClipError, LimitError
 from ..forked import Helpers, can_fork
 from . import INTERPS
 from .cubic_fit import fit_cubic_keys, split_points
@@ -104,6 +104,9 @@ def reduce_clip(
     out: dict[str, Channel] = dict(clip.channels)
     reports = []
     for (name, ch, bound), (keys, error, at) in zip(jobs, results, strict=True):
+        if not np.isfinite(error):
+            raise ClipError(f"{name} cannot be reduced: its samples are not finite (keys near the largest double "
+                            "overflow when interpolated)", file=clip.source, where=f"channels.{name}")  # fmt: skip
         if error > bound:  # pragma: no cover - the fitters hold the bound on this grid by construction
             raise AssertionError(f"{name}: error {error} above the bound {bound}")
         curve = _build(_keyed(ch), keys)
