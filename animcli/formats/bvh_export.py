@@ -54,6 +54,7 @@ def write(clip: Clip, order: str = "ZXY", fps: float | None = None) -> str:
     lines = ["HIERARCHY"]
 
     def joint(i: int, depth: int) -> None:
+        """Joint ``i``'s header lines and columns (its children follow, then its closing brace)."""
         j = sk.joints[i]
         pad = "\t" * depth
         s = _entries(j.scale, samples, 3, 1.0)
@@ -77,18 +78,26 @@ def write(clip: Clip, order: str = "ZXY", fps: float | None = None) -> str:
         if animated:
             columns.extend(position.T)
         columns.extend(angles.T)
-        if children.get(i):
-            for c in children[i]:
-                joint(c, depth + 1)
-        else:
+        if not children.get(i):
             tip = next((s.points[-1] for s in j.shapes if s.kind == "polyline" and len(s.points)), np.zeros(3))
             end = " ".join(repr(float(v)) for v in tip)
             lines.extend([f"{pad}\tEnd Site", f"{pad}\t{{", f"{pad}\t\tOFFSET {end}", f"{pad}\t}}"])
-        lines.append(f"{pad}}}")
 
-    for root in children.get(-1, []):
-        joint(root, 0)
+    # depth first, with a stack of its own (a chain of 10⁴ joints is deeper than Python's recursion)
+    stack: list[tuple[int, int]] = [(root, 0) for root in reversed(children.get(-1, []))]
+    while stack:
+        i, depth = stack.pop()
+        if i < 0:  # the closing brace of a joint whose children are written
+            lines.append("\t" * depth + "}")
+            continue
+        joint(i, depth)
+        stack.append((-1, depth))
+        stack.extend((c, depth + 1) for c in reversed(children.get(i, [])))
     table = np.stack(columns, axis=1)
+    if not np.all(np.isfinite(table)):
+        frame, column = (int(v[0]) for v in np.nonzero(~np.isfinite(table)))
+        raise ClipError(f"cannot export: frame {frame} holds a value that is not finite (column {column + 1}), "
+                        "which BVH cannot hold", file=clip.source)  # fmt: skip
     lines += ["MOTION", f"Frames: {count}", f"Frame Time: {1.0 / rate!r}"]
     lines += [" ".join(map(repr, row)) for row in table.tolist()]
     return "\n".join(lines) + "\n"

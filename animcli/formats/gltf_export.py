@@ -59,6 +59,11 @@ def export(clip: Clip, max_error: float = 1e-4, max_angle: float = 0.01) -> tupl
         what = f"no channel of it drives a node ({', '.join(unused)})" if unused else "no channel of it moves a node"
         raise ClipError(f"nothing to export: {what}; give the clip a skeleton bound to its channels, or rotation "
                         "channels", file=clip.source)  # fmt: skip
+    for tr in tracks:
+        arrays = [tr.times, tr.values, *(tr.tangents or ())]
+        if not all(np.all(np.isfinite(a)) for a in arrays):
+            raise ClipError(f"cannot export {tr.report.split(':', 1)[0]}: its samples are not finite (NaN or "
+                            "infinity), which glTF cannot hold", file=clip.source)  # fmt: skip
     blob = bytearray()
     views: list[dict[str, Any]] = []
     accessors: list[dict[str, Any]] = []
@@ -106,6 +111,11 @@ def export(clip: Clip, max_error: float = 1e-4, max_angle: float = 0.01) -> tupl
 def write(clip: Clip, path: str, max_error: float = 1e-4, max_angle: float = 0.01) -> tuple[bytes, list[str]]:
     """The bytes of ``path`` (``.glb`` binary, else ``.gltf`` with the buffer as a data URI) and the report."""
     doc, blob, report = export(clip, max_error, max_angle)
+    try:
+        json.dumps(doc, allow_nan=False)
+    except ValueError:
+        raise ClipError("cannot export: a node's value is not finite (NaN or infinity), which glTF cannot hold",
+                        file=clip.source) from None  # fmt: skip
     while len(blob) % 4:
         blob += b"\x00"
     if path.lower().endswith(".glb"):

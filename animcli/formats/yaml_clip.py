@@ -19,6 +19,7 @@ from ..clip import Channel, Clip
 from ..curves.keyframe_curve import distinct
 from ..curves.rotation import RotationChannel
 from ..curves.scalar import ScalarChannel
+from ..errors import ClipError
 from ..skeleton import Joint, Skeleton
 
 
@@ -66,7 +67,7 @@ def dump(clip: Clip) -> str:
     for name, ch in clip.channels.items():
         out += _channel(name, ch)
     if clip.skeleton is not None:
-        out += _skeleton(clip.skeleton)
+        out += _skeleton(clip.skeleton, clip.source)
     if clip.render:
         out += _render(clip.render)
     return "\n".join(out) + "\n"
@@ -153,24 +154,27 @@ def _value(value: Any) -> str:
     return _num(float(arr)) if arr.ndim == 0 else _list(arr)
 
 
-def _skeleton(sk: Skeleton) -> list[str]:
+MAX_NESTED_JOINTS = 480  # a joint nests two levels deeper than its parent; libyaml reads 1,000 levels
+
+
+def _skeleton(sk: Skeleton, source: str) -> list[str]:
     children: dict[int, list[int]] = {}
     for i, j in enumerate(sk.joints):
         children.setdefault(j.parent, []).append(i)
     lines = ["skeleton:"]
-
-    def write(i: int, depth: int) -> None:
+    stack = [(root, 1) for root in reversed(children.get(-1, []))]  # depth first, without recursion
+    while stack:
+        i, depth = stack.pop()
+        if depth > 2 * MAX_NESTED_JOINTS:
+            raise ClipError(f"the skeleton nests joints more than {MAX_NESTED_JOINTS} deep (at {sk.joints[i].name!r}), "
+                            "deeper than a YAML clip can hold; export it as BVH or glTF instead", file=source)  # fmt: skip
         j = sk.joints[i]
         pad = "  " * depth
         lines.append(f"{pad}{_name(j.name)}:")
         lines.extend(f"{pad}  {line}" for line in _joint(j, sk.dim))
         if children.get(i):
             lines.append(f"{pad}  children:")
-            for c in children[i]:
-                write(c, depth + 2)
-
-    for root in children.get(-1, []):
-        write(root, 1)
+            stack.extend((c, depth + 2) for c in reversed(children[i]))
     return lines
 
 
