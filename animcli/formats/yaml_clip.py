@@ -166,8 +166,9 @@ def _skeleton(sk: Skeleton, source: str) -> list[str]:
     while stack:
         i, depth = stack.pop()
         if depth > 2 * MAX_NESTED_JOINTS:
-            raise ClipError(f"the skeleton nests joints more than {MAX_NESTED_JOINTS} deep (at {sk.joints[i].name!r}), "
-                            "deeper than a YAML clip can hold; export it as BVH or glTF instead", file=source)  # fmt: skip
+            at = sk.joints[i].name
+            raise ClipError(f"the skeleton nests joints more than {MAX_NESTED_JOINTS} deep (at {at!r}), deeper than a "
+                            "YAML clip can hold; export it as BVH or glTF instead", file=source)  # fmt: skip
         j = sk.joints[i]
         pad = "  " * depth
         lines.append(f"{pad}{_name(j.name)}:")
