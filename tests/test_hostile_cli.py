@@ -230,7 +230,8 @@ def test_a_chain_of_ten_thousand_joints_exports_and_says_why_yaml_cannot_hold_it
 def test_export_never_writes_a_number_that_is_not_finite(tmp_path: Path) -> None:
     path = tmp_path / "inf.yaml"
     joint = "  a: {translate: [x, 0, 0], rotate: {euler: [0, 0, 0]}, draw: [[0, 0, 0], [1, 0, 0]]}\n"
-    path.write_text("animcli: 1\nchannels:\n  x: {keys: [[0, -1.7e308], [1, 1.7e308], [2, -1.7e308]]}\nskeleton:\n" + joint)
+    keys = "  x: {keys: [[0, -1.7e308], [1, 1.7e308], [2, -1.7e308]]}\n"
+    path.write_text("animcli: 1\nchannels:\n" + keys + "skeleton:\n" + joint)
     for suffix in (".glb", ".gltf", ".bvh"):
         done = _run(["export", str(path), "-o", str(tmp_path / f"out{suffix}")], capture_output=True)
         assert done.returncode == 1
