@@ -11,7 +11,7 @@ from .curves.rotation import RotationChannel
 from .curves.rotation_modes import ROTATION_MODE_TABLE
 from .curves.scalar import ScalarChannel
 from .curves.scalar_modes import CUBIC_MODES, SCALAR_MODE_TABLE
-from .errors import ClipWarning
+from .errors import ClipWarning, counted
 
 SAMPLES_PER_SEGMENT = 64
 MAX_CHECK_SAMPLES = 1_000_000
@@ -20,7 +20,7 @@ NEAR_LOCK = np.deg2rad(1.0)
 
 def summary(clip: Clip) -> list[str]:
     """Lines describing the clip: name, time range, and each channel's kind, keys and modes."""
-    lines = [f"{clip.source}: clip {clip.name!r}, {len(clip.channels)} channel(s), "
+    lines = [f"{clip.source}: clip {clip.name!r}, {counted(len(clip.channels), 'channel')}, "
              f"{clip.start:g} s to {clip.end:g} s at {clip.fps:g} fps, angles in {clip.units}"]  # fmt: skip
     for name, ch in clip.channels.items():
         modes = sorted(set(ch.modes[:-1] or ch.modes[:1]))
@@ -28,13 +28,13 @@ def summary(clip: Clip) -> list[str]:
             lines += path_summary(clip, name)
             continue
         kind = f"vector of {ch.dim}" if ch.kind == "vector" else ch.kind
-        lines.append(f"  {name}: {kind}, {len(ch.key_times)} key(s) from {ch.key_times[0]:g} to "
+        lines.append(f"  {name}: {kind}, {counted(len(ch.key_times), 'key')} from {ch.key_times[0]:g} to "
                      f"{ch.key_times[-1]:g} s, {', '.join(modes)}")  # fmt: skip
     lines += [f"  {line}" for line in clip.contents]
     if clip.skeleton is not None:
         sk = clip.skeleton
         roots = [j.name for j in sk.joints if j.parent < 0]
-        lines.append(f"  skeleton: {sk.dim}D, {len(sk.joints)} joint(s) under {', '.join(roots)}")
+        lines.append(f"  skeleton: {sk.dim}D, {counted(len(sk.joints), 'joint')} under {', '.join(roots)}")
     return lines
 
 
@@ -100,7 +100,7 @@ def path_summary(clip: Clip, name: str) -> list[str]:
     cusps = s[1:-1][(tangent[1:-1] < 1e-9 * max(float(tangent.max()), 1e-300))]
     frame = "" if path.orient == "none" else f", orient {path.orient} (forward {path.forward_name})"
     lines = [f"  {name}: path, {shape}, length {path.length:.6g}{frame}",
-             f"    timing: {len(ch.key_times)} key(s) from {ch.key_times[0]:g} to {ch.key_times[-1]:g} s, "
+             f"    timing: {counted(len(ch.key_times), 'key')} from {ch.key_times[0]:g} to {ch.key_times[-1]:g} s, "
              f"{', '.join(sorted(set(ch.modes[:-1] or ch.modes[:1])))}, as {path.units}; "
              f"speed {speed.min():.6g} to {speed.max():.6g} per s",
              f"    cusps (zero tangent): {', '.join(f's={c:.6g}' for c in cusps[:5]) or 'none'}"]  # fmt: skip

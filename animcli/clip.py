@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import re
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -52,13 +52,13 @@ class Channel:
     __slots__ = ("curve", "dim", "key_times", "kind", "modes", "name", "written_angles")
 
     def __init__(self, name: str, kind: str, curve: ScalarChannel | RotationChannel | PathChannel, dim: int,
-                 key_times: Array, modes: list[str], written_angles: Array | None = None) -> None:  # fmt: skip
+                 key_times: Array, modes: Sequence[str], written_angles: Array | None = None) -> None:  # fmt: skip
         self.name = name
         self.kind = kind
         self.curve = curve
         self.dim = dim
         self.key_times = key_times
-        self.modes = modes
+        self.modes = tuple(modes)  # per-key data a caller can reach is immutable
         self.written_angles = written_angles  # (K, 3) Euler keys as written in the channel's order, file units
 
     def __repr__(self) -> str:

@@ -4,6 +4,7 @@ bvh-python publish for the corpus files; the variants of real files; located err
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -363,3 +364,25 @@ def test_joint_positions_in_blocks_are_the_positions_at_once() -> None:
     poses = skeleton.poses(take.sample(t, sorted(skeleton.channels_used())), len(t), take.angle_scale)
     for joint, pose in zip(skeleton.joints, poses, strict=True):
         np.testing.assert_array_equal(got[joint.name], pose.origin())
+
+
+def test_a_one_frame_take_gives_one_sample_everywhere(tmp_path: Path) -> None:
+    """A 1-frame BVH gave two rows (t = 0 and 1/30); it is one instant (issue 25, 16)."""
+    from click.testing import CliRunner
+
+    from animcli.cli.main import cli
+
+    path = tmp_path / "one.bvh"
+    path.write_text("HIERARCHY\nROOT a\n{\nOFFSET 0 0 0\nCHANNELS 3 Xposition Yposition Zposition\nEnd Site\n{\n"
+                    "OFFSET 0 1 0\n}\n}\nMOTION\nFrames: 1\nFrame Time: 0.0333333\n1 2 3\n")  # fmt: skip
+    runner = CliRunner()
+    table = runner.invoke(cli, ["interpolate", str(path)])
+    assert table.exit_code == 0 and table.output.splitlines() == ["t,a_translation.0,a_translation.1,a_translation.2",
+                                                                  "0.0,1.0,2.0,3.0"]  # fmt: skip
+    imported = runner.invoke(cli, ["import", str(path), "-o", str(tmp_path / "one.yaml")])
+    assert imported.exit_code == 0, imported.output
+    again = runner.invoke(cli, ["interpolate", str(tmp_path / "one.yaml")])
+    assert again.exit_code == 0 and again.output.count("\n") == 2, again.output
+    exported = runner.invoke(cli, ["export", str(path), "-o", str(tmp_path / "one.glb")])
+    assert exported.exit_code == 0, exported.output
+    assert runner.invoke(cli, ["interpolate", str(tmp_path / "one.glb")]).output.count("\n") == 2

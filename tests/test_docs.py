@@ -81,3 +81,50 @@ def test_every_command_in_the_docs_runs(command: str, sandbox: Path) -> None:
     done = subprocess.run(command, shell=True, cwd=sandbox, env=env, capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, f"{command}\n{done.stderr}"
     assert "animcli: error" not in done.stderr and "Traceback" not in done.stderr, done.stderr
+
+
+def _shown() -> list[tuple[str, str, list[str]]]:
+    """Each documented command with the output shown under it (``...`` stands for lines left out)."""
+    out: list[tuple[str, str, list[str]]] = []
+    for where, body in _blocks("console"):
+        command: str | None = None
+        lines: list[str] = []
+        for line in [*body.splitlines(), "$ "]:
+            if line.startswith("$ ") or not line.strip():
+                if command is not None and lines:
+                    out.append((where, command, lines))
+                command, lines = (line[2:] if line.startswith("$ ") else None), []
+            elif command is not None and not command.startswith(NOT_RUN):
+                lines.append(line.rstrip())
+    return out
+
+
+def _in_order(wanted: list[str], got: list[str]) -> bool:
+    it = iter(got)
+    return all(any(line == g for g in it) for line in wanted)
+
+
+@pytest.mark.parametrize(("where", "command", "shown"), _shown(), ids=lambda x: x if isinstance(x, str) else "")
+def test_the_output_shown_in_the_docs_is_what_the_command_prints(where: str, command: str, shown: list[str],
+                                                                 sandbox: Path) -> None:  # fmt: skip
+    env = dict(os.environ, PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}", COLUMNS="100")
+    done = subprocess.run(command, shell=True, cwd=sandbox, env=env, capture_output=True, text=True, timeout=300)
+    stdout, stderr = done.stdout.splitlines(), done.stderr.splitlines()
+    lines = [ln for ln in shown if ln.strip() != "..."]
+    on_stdout = [ln for ln in lines if ln in stdout]
+    on_stderr = [ln for ln in lines if ln not in stdout]
+    assert _in_order(on_stdout, stdout), (command, on_stdout, stdout[:20])
+    assert _in_order(on_stderr, stderr), (command, on_stderr, stderr[:20])
+
+
+STRICT_EXCEPTIONS = ("arm.yaml", "robot.yaml")  # the README names them: they show the overshoot warning
+
+
+def test_the_examples_pass_check_strict_but_those_the_readme_names() -> None:
+    readme = (ROOT / "README.md").read_text()
+    for name in STRICT_EXCEPTIONS:
+        assert f"`{name}`" in readme.split("passes `--strict` except", 1)[1][:200]
+    for example in sorted((ROOT / "examples").glob("*.yaml")):
+        done = subprocess.run([sys.executable, "-m", "animcli", "check", "--strict", "-q", str(example)],
+                              capture_output=True, text=True, timeout=120)  # fmt: skip
+        assert (done.returncode == 0) == (example.name not in STRICT_EXCEPTIONS), (example.name, done.stderr)

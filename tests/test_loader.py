@@ -102,7 +102,7 @@ def error_of(text: str) -> animcli.ClipError:
         ("channels:\n  9x: {keys: [[0, 1]]}", 2, "channels.9x", "channel names"),
         ("channels:\n  x: {keys: []}", 2, "channels.x.keys", "at least one key"),
         ("channels:\n  x: {keys: [[0, 1]], extrapolate: loop}", 2, "channels.x.extrapolate", "unknown extrapolation"),
-        ("start: 3\nend: 1\nchannels: {x: {keys: [[0, 1]]}}", 2, "end", "before end"),
+        ("start: 3\nend: 1\nchannels: {x: {keys: [[0, 1]]}}", 2, "end", "must not be after end"),
         (
             "channels:\n  x: {interp: bezier, keys: [{t: 0, v: 0, out: [-1, 0]}, [1, 1]]}",
             2,

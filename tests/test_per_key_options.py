@@ -64,3 +64,19 @@ def test_an_option_no_governing_mode_takes_is_refused_with_its_location(key, whe
 def test_in_on_the_first_key_is_refused():
     with pytest.raises(animcli.ClipError, match="no segment is arriving"):
         animcli.loads("channels:\n  x: {interp: hermite, keys: [{t: 0, v: 0, in: 1}, [1, 1]]}\n")
+
+
+def test_per_key_data_a_caller_can_reach_is_immutable() -> None:
+    """Per-key lists were shared between unrelated curves: ``a.modes[0] = "step"`` changed ``b``'s
+    and every later channel's modes (issue 25, 16)."""
+    from animcli import RotationChannel, ScalarChannel
+
+    a = ScalarChannel([0, 1, 2], [0, 1, 0], "linear")
+    b = ScalarChannel([0, 1, 2], [5, 6, 7], "linear")
+    r = RotationChannel([0, 1, 2], [[1, 0, 0, 0]] * 3, "slerp", options=[{"in": [1, 0, 0, 0]}] * 3)
+    for per_key in (a.modes, a.options, r.modes, r.eases, r.options):
+        with pytest.raises(TypeError):
+            per_key[0] = "step"  # type: ignore[index]
+    with pytest.raises(TypeError):
+        r.options[0]["in"] = None  # type: ignore[index]
+    assert b.modes == ("linear",) * 3 and ScalarChannel([0, 1, 2], [0, 0, 0]).modes == ("linear",) * 3

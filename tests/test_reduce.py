@@ -249,7 +249,7 @@ def test_steps_stay_steps_and_a_one_frame_ramp_stays_sharp() -> None:
     assert np.any(np.isclose(r.key_times, 1.0))
     x = np.linspace(0, 2, 2001)
     assert np.array_equal(reduced.channels["held"].curve.sample(x), held.sample(x))
-    assert reduced.channels["held"].modes[:-1] == ["step", "step"]
+    assert reduced.channels["held"].modes[:-1] == ("step", "step")
 
 
 def test_step_runs_and_smooth_runs_join_at_their_shared_keys() -> None:

@@ -12,6 +12,7 @@ from .. import __version__
 from ..clip import Clip
 from ..curves.rotation_modes import ROTATION_MODE_TABLE
 from ..curves.scalar_modes import SCALAR_MODE_TABLE
+from ..errors import counted
 from ..formats import READERS, writers
 from ..reduction import INTERPS
 from ..rotation_forms import FORM_NAMES, ROTATION_FORM_TABLE, Representation
@@ -321,7 +322,7 @@ def _reinterpolate(clip: Clip, mode: str) -> None:
         table = ROTATION_MODE_TABLE if ch.kind == "rotation" else SCALAR_MODE_TABLE
         if mode in table and ch.kind != "path":
             ch.curve = ch.curve.with_mode(mode)  # type: ignore[assignment, union-attr]
-            ch.modes = list(ch.curve.modes)
+            ch.modes = tuple(ch.curve.modes)
 
 
 @cli.command("import")
@@ -366,7 +367,7 @@ def import_(source: str, output: str | None, animation: str | None, bvh_offsets:
     with text_output(output) as fh:
         fh.write(dump(loaded))
     if output not in (None, "-"):
-        info(f"wrote {output} ({len(loaded.channels)} channels)")
+        info(f"wrote {output} ({counted(len(loaded.channels), 'channel')})")
 
 
 @cli.command()
@@ -418,7 +419,7 @@ def reduce(clip: str, output: str | None, max_error: float, max_angle: float, in
     for r in reports:
         info(r.line())
     if output not in (None, "-"):
-        info(f"wrote {output} ({len(reports)} channels reduced)")
+        info(f"wrote {output} ({counted(len(reports), 'channel')} reduced)")
 
 
 @cli.command(context_settings={"ignore_unknown_options": True}, epilog=f"\b\nForms:\n{FORMS}")
@@ -578,7 +579,7 @@ def render(clip: str, output: str, fps: float | None, size: tuple[int, int] | No
         times = np.unique(np.concatenate([c.key_times for c in loaded.channels.values()]))
         extra |= {"keys": times[(times >= grid.all()[0]) & (times <= grid.all()[-1])].tolist(), "title": loaded.name}
     writer.write(build_scene(loaded, grid.all(), settings), output, rate, progress_bar(), **extra)
-    info(f"wrote {output} ({len(grid)} frames, {settings.size[0]}x{settings.size[1]})")
+    info(f"wrote {output} ({counted(len(grid), 'frame')}, {settings.size[0]}x{settings.size[1]})")
 
 
 def _render_setup(clip: str, writer: Any, fps: float | None, size: tuple[int, int] | None, start: float | None,

@@ -56,25 +56,37 @@ def codes_of(values: Sequence[Any], names: Sequence[Any]) -> NDArray[np.intp]:
     return np.fromiter(map(index.__getitem__, values), dtype=np.intp, count=len(values))
 
 
-_uniform: dict[tuple[int, int], list[Any]] = {}  # the per-key lists of one repeated value, shared
+_uniform: dict[tuple[int, int], tuple[Any, ...]] = {}  # the per-key tuples of one repeated value, shared
 
 
-def uniform_list(value: Any, k: int) -> list[Any]:
-    """``[value] * k``, one list object for every curve of ``k`` keys with that value (a long
-    take's channels share their per-key modes, eases and options). Curves never change their
-    per-key lists in place."""
-    key = (k, id(value))  # the list holds the value, so its id is not reused while cached
+def uniform_list(value: Any, k: int) -> tuple[Any, ...]:
+    """``(value,) * k``, one tuple for every curve of ``k`` keys with that value (a long take's
+    channels share their per-key modes, eases and options). A tuple, so no curve's per-key data
+    can be changed through another's."""
+    key = (k, id(value))  # the tuple holds the value, so its id is not reused while cached
     found = _uniform.get(key)
     if found is None:
         if len(_uniform) > 32:
             _uniform.clear()
-        found = _uniform[key] = [value] * k
+        found = _uniform[key] = (value,) * k
     return found
 
 
-def checked_modes(interp: str | Sequence[str], k: int, table: Mapping[str, Any], what: str) -> list[str]:
+def own_options(options: Sequence[Mapping[str, Any]] | None, k: int) -> tuple[Mapping[str, Any], ...]:
+    """The curve's own read-only copy of per-key options (a tuple of read-only mappings): one copy
+    per distinct mapping, so keys that share options (a long imported channel) share one object."""
+    if not options:
+        return uniform_list(NO_OPTIONS, k)
+    first = options[0]
+    if len(set(map(id, options))) == 1:  # one mapping object for every key (options may hold arrays)
+        return uniform_list(MappingProxyType(dict(first)) if first else NO_OPTIONS, len(options))
+    copies: dict[int, Mapping[str, Any]] = {}
+    return tuple(copies.get(id(o)) or copies.setdefault(id(o), MappingProxyType(dict(o))) for o in options)
+
+
+def checked_modes(interp: str | Sequence[str], k: int, table: Mapping[str, Any], what: str) -> tuple[str, ...]:
     """One mode name per key, each a key of ``table`` (``ValueError`` else)."""
-    modes = uniform_list(interp, k) if isinstance(interp, str) else list(interp)
+    modes = uniform_list(interp, k) if isinstance(interp, str) else tuple(interp)
     if len(modes) != k:
         raise ValueError(f"expected {k} per-key modes, got {len(modes)}")
     for m in distinct(modes):

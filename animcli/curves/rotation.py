@@ -15,7 +15,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .. import rotations as rot
-from .keyframe_curve import NO_OPTIONS, KeyframeCurve, checked_modes, codes_of, distinct, uniform_list
+from .keyframe_curve import KeyframeCurve, checked_modes, codes_of, distinct, own_options, uniform_list
 from .rotation_modes import ROTATION_MODE_TABLE, ROTATION_MODES, TWO_PI, Euler, Mode, catmull_rom_tangents
 from .timeline import ROTATION_EXTRAPOLATION, Segments, pin_ends, segments
 
@@ -78,11 +78,11 @@ class RotationChannel(KeyframeCurve):
         self.quats, self.order = q, order
         self.written = written  # the keys with their written signs (unit length)
         self.modes = checked_modes(interp, k, ROTATION_MODE_TABLE, "rotation interpolation")
-        eases = uniform_list(ease, k) if ease is None or isinstance(ease, str) else list(ease)
+        eases = uniform_list(ease, k) if ease is None or isinstance(ease, str) else tuple(ease)
         if len(eases) != k:
             raise ValueError("per-key ease lists must have one entry per key")
         self.eases = eases
-        opts = list(options) if options else uniform_list(NO_OPTIONS, k)
+        opts = own_options(options, k)
         ek = None if euler_keys is None else np.asarray(euler_keys, dtype=np.float64)
         self._euler_keys = ek
         self._euler_degrees = None if euler_degrees is None else np.asarray(euler_degrees, dtype=np.float64)

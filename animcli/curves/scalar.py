@@ -11,7 +11,6 @@ folding and end pinning are :class:`KeyframeCurve`'s.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from types import MappingProxyType
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -19,7 +18,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from . import slopes as slope_rules
 from .easing import css_cubic_bezier, ease
-from .keyframe_curve import NO_OPTIONS, KeyframeCurve, checked_modes, codes_of, distinct, uniform_list
+from .keyframe_curve import KeyframeCurve, checked_modes, codes_of, distinct, own_options
 from .scalar_modes import CUBIC_MODES, SCALAR_MODE_TABLE, SCALAR_MODES
 from .timeline import SCALAR_EXTRAPOLATION, Segments, pin_ends, segments
 
@@ -66,7 +65,7 @@ class ScalarChannel(KeyframeCurve):
         self.values = v.reshape(len(t), -1)
         self.width0 = self.width1 = self.values.shape[1]
         self.modes = checked_modes(interp, len(t), SCALAR_MODE_TABLE, "scalar interpolation")
-        self.options = _own_options(options, len(t))
+        self.options = own_options(options, len(t))
         if len(self.options) != len(t):
             raise ValueError("options must have one mapping per key")
         self._build()
@@ -111,7 +110,7 @@ class ScalarChannel(KeyframeCurve):
             cr = slope_rules.catmull_rom(t, p)
             self._bezier = bezier_handles(t, p, cr, self.options, families == "bezier")
 
-    def _cubic_slopes(self, seg_modes: list[str]) -> tuple[Array, Array]:
+    def _cubic_slopes(self, seg_modes: Sequence[str]) -> tuple[Array, Array]:
         """Incoming and outgoing slopes per key, ``(K, D)`` each: segment i uses the outgoing slope
         of key i and the incoming slope of key i+1, both by segment i's own mode."""
         t, p = self.times, self.values
@@ -258,15 +257,3 @@ __all__ = ["CUBIC_MODES", "SCALAR_MODES", "ScalarChannel"]
 
 
 _FAMILIES = np.array([SCALAR_MODE_TABLE[m].family for m in SCALAR_MODES])  # by mode code
-
-
-def _own_options(options: Sequence[Mapping[str, Any]] | None, k: int) -> list[Mapping[str, Any]]:
-    """The curve's own read-only copy of per-key options: one copy per distinct mapping, so keys
-    that share options (a long imported channel) share one object."""
-    if not options:
-        return uniform_list(NO_OPTIONS, k)
-    first = options[0]
-    if len(set(map(id, options))) == 1:  # one mapping object for every key (options may hold arrays)
-        return uniform_list(MappingProxyType(dict(first)) if first else NO_OPTIONS, len(options))
-    copies: dict[int, Mapping[str, Any]] = {}
-    return [copies.get(id(o)) or copies.setdefault(id(o), MappingProxyType(dict(o))) for o in options]

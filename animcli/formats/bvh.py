@@ -281,7 +281,7 @@ def read(data: bytes, source: str, bvh_offsets: str = "replace") -> Clip:
     if not curves:
         raise ClipError("the file has no channels", file=source)
     clip = Clip.from_channels(curves, name=source.rsplit("/", 1)[-1].rsplit(".", 1)[0] or "take", fps=fps,
-                              start=0.0, end=float(times[-1]) if len(times) > 1 else frame_time,
+                              start=0.0, end=float(times[-1]),
                               skeleton=Skeleton(skeleton, 3), source=source)  # fmt: skip
     for name, (full, angles) in written.items():
         clip.rotation_info[name] = _info(full)

@@ -10,7 +10,7 @@ from .. import rotations as rot
 from ..clip import Clip
 from ..curves.rotation import RotationChannel
 from ..curves.scalar import ScalarChannel
-from ..errors import ClipError, ClipWarning
+from ..errors import ClipError, ClipWarning, counted
 from ..skeleton import Joint, Rotate, Shape, Skeleton
 from .gltf import PATHS, Document, animation, animation_list, animation_name, channel_names, sampler_keys, unit_keys
 
@@ -60,10 +60,10 @@ def clip_of(doc: Document, a: int) -> Clip:
     end = max(float(ch.times[-1]) for ch in curves.values())
     skeleton = _skeleton(doc, names, bound, curves)
     name = animation_name(doc, a) or f"animation{a}"
-    end = end if end > 0 else 1.0 / 30.0  # a single key at 0: one frame
+    end = max(end, 0.0)  # a single key at 0: one instant, one sample
     clip = Clip.from_channels(curves, name=name, fps=30.0, start=0.0, end=end, skeleton=skeleton, source=doc.source)
     clip.warnings.extend(warnings)
-    clip.contents = [f"animation {i}: {n!r}, {k} channel(s), {d:g} s" + (" (this one)" if i == a else "")
+    clip.contents = [f"animation {i}: {n!r}, {counted(k, 'channel')}, {d:g} s" + (" (this one)" if i == a else "")
                      for i, (n, k, d) in enumerate(animation_list(doc))]  # fmt: skip
     return clip
 

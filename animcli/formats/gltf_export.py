@@ -28,7 +28,7 @@ from ..clip import Clip
 from ..curves.rotation import RotationChannel
 from ..curves.scalar import ScalarChannel
 from ..curves.scalar_modes import SCALAR_MODE_TABLE
-from ..errors import ClipError, LimitError
+from ..errors import ClipError, LimitError, counted
 from ..skeleton import Joint, rotation_quats
 
 Array = NDArray[np.float64]
@@ -234,9 +234,9 @@ def _vector_track(clip: Clip, node: int, path: str, name: str, curve: ScalarChan
     times, values = curve.times, _three(curve.values, path)
     exact = curve.extrapolate == "constant" and times[0] >= 0  # scalar easings are modes, baked below
     if exact and set(modes) == {"step"}:
-        return Track(node, path, "STEP", times, values, None, f"{name}: exact, STEP, {len(times)} keys")
+        return Track(node, path, "STEP", times, values, None, f"{name}: exact, STEP, {counted(len(times), 'key')}")
     if (exact and families == {"linear"}) or (exact and len(times) == 1):
-        return Track(node, path, "LINEAR", times, values, None, f"{name}: exact, LINEAR, {len(times)} keys")
+        return Track(node, path, "LINEAR", times, values, None, f"{name}: exact, LINEAR, {counted(len(times), 'key')}")
     if exact and families == {"cubic"}:
         coef = curve._coef  # c0 + c1 s + c2 s² + c3 s³ per segment, s in seconds
         h = np.diff(times)[:, None]
@@ -244,7 +244,7 @@ def _vector_track(clip: Clip, node: int, path: str, name: str, curve: ScalarChan
         in_slope = np.vstack((np.zeros((1, coef.shape[2])), coef[:, 1] + 2 * coef[:, 2] * h + 3 * coef[:, 3] * h * h))
         tangents = (_three(in_slope, path, zero=True), _three(out_slope, path, zero=True))
         return Track(node, path, "CUBICSPLINE", times, values, tangents,
-                     f"{name}: exact, CUBICSPLINE, {len(times)} keys")  # fmt: skip
+                     f"{name}: exact, CUBICSPLINE, {counted(len(times), 'key')}")  # fmt: skip
     return _bake(clip, node, path, name, lambda t: _three(curve.sample(t).reshape(len(t), -1), path), max_error, False)
 
 
@@ -273,16 +273,16 @@ def _rotation_track(clip: Clip, node: int, name: str, curve: RotationChannel, ma
     exact = curve.extrapolate == "constant" and not curve._ease_names and curve.times[0] >= 0
     t, q = curve.times, curve.quats
     if exact and modes == {"step"}:
-        return Track(node, "rotation", "STEP", t, _xyzw(q), None, f"{name}: exact, STEP, {len(t)} keys")
+        return Track(node, "rotation", "STEP", t, _xyzw(q), None, f"{name}: exact, STEP, {counted(len(t), 'key')}")
     if exact and (modes <= set(LINEAR_ROTATIONS) or len(t) == 1):
         t, q = _split_half_turns(t, q)
-        return Track(node, "rotation", "LINEAR", t, _xyzw(q), None, f"{name}: exact, LINEAR, {len(t)} keys")
+        return Track(node, "rotation", "LINEAR", t, _xyzw(q), None, f"{name}: exact, LINEAR, {counted(len(t), 'key')}")
     if exact and modes == {"hermite"}:
         from ..curves.rotation import _tangents
 
         tin, tout = _tangents(t, curve.written, curve.options)
         return Track(node, "rotation", "CUBICSPLINE", t, _xyzw(curve.written), (_xyzw(tin), _xyzw(tout)),
-                     f"{name}: exact, CUBICSPLINE, {len(t)} keys")  # fmt: skip
+                     f"{name}: exact, CUBICSPLINE, {counted(len(t), 'key')}")  # fmt: skip
     return _bake(clip, node, "rotation", name, curve.sample, max_angle, True)
 
 
@@ -352,7 +352,7 @@ def _bake(clip: Clip, node: int, path: str, name: str, sample: Any, bound: float
     err_text = f"{np.rad2deg(err):.3g} degrees" if rotation else f"{err:.3g}"
     values = _xyzw(v[keep]) if rotation else v[keep]
     return Track(node, path, "LINEAR", t[keep], values, None,
-                 f"{name}: baked, LINEAR, {len(keep)} keys, max error {err_text}")  # fmt: skip
+                 f"{name}: baked, LINEAR, {counted(len(keep), 'key')}, max error {err_text}")  # fmt: skip
 
 
 def _sampled(sample: Any, t: Array, rotation: bool) -> Array:

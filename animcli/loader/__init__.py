@@ -105,9 +105,9 @@ def _loads(raw: str | bytes, source: str) -> Clip:
     last = max(float(p.channel.key_times[-1]) for p in parsed.values())
     start = N.number(top["start"], ctx, "start") if "start" in top else first
     end = N.number(top["end"], ctx, "end") if "end" in top else last
-    if ("start" in top or "end" in top) and not start < end:
+    if ("start" in top or "end" in top) and not start <= end:  # start == end: one instant (a 1-frame take)
         node = top.get("end", top.get("start"))
-        raise ctx.error(node, "end" if "end" in top else "start", f"start ({start:g}) must be before end ({end:g})")
+        raise ctx.error(node, "end" if "end" in top else "start", f"start ({start:g}) must not be after end ({end:g})")
     if start > end:
         end = start
     channels = {k: p.channel for k, p in parsed.items()}

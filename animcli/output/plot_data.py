@@ -4,7 +4,7 @@ from a sample table. Drawing is ``plot.py``'s job; this module never imports mat
 from __future__ import annotations
 
 import os
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -43,7 +43,7 @@ class Keys:
 
     t: Array
     y: Array
-    modes: list[str]
+    modes: Sequence[str]
 
 
 @dataclass
