@@ -6,13 +6,20 @@ STAMP  := $(VENV)/.installed
 
 .PHONY: demo test lint bench fuzz clean
 
-$(STAMP): pyproject.toml
+DEMO_STAMP := $(VENV)/.demo-installed
+
+# the demo needs animcli alone; the tests add their oracles, the linters and the video extra
+$(DEMO_STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/pip install --quiet --upgrade pip
+	$(BIN)/pip install --quiet -e .
+	touch $(DEMO_STAMP)
+
+$(STAMP): pyproject.toml $(DEMO_STAMP)
 	$(BIN)/pip install --quiet -e '.[test,dev,video]'
 	touch $(STAMP)
 
-demo: $(STAMP)
+demo: $(DEMO_STAMP)
 	@mkdir -p out
 	$(BIN)/animcli check examples/arm.yaml
 	$(BIN)/animcli interpolate examples/arm.yaml -o out/arm.csv

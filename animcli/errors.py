@@ -79,9 +79,9 @@ ALIASES = {  # names people type for the names animcli uses
 }  # fmt: skip
 
 
-def unknown(word: str, choices: Iterable[str]) -> str:
+def unknown(word: str, choices: Iterable[str], listing: str = "") -> str:
     """The tail of an "unknown value" message: the nearest valid name and what is valid (all of
-    them when few, else the nearest three)."""
+    them when few, else the nearest three and the ``animcli list LISTING`` that shows the rest)."""
     import difflib
 
     options = list(choices)
@@ -92,7 +92,8 @@ def unknown(word: str, choices: Iterable[str]) -> str:
     if len(options) <= 12:
         return f"{hint}; expected one of {', '.join(options)}"
     near = difflib.get_close_matches(word, options, n=3, cutoff=0.0)
-    return f"{hint}; the nearest are {', '.join(near)} (animcli list shows them all)"
+    where = f"animcli list {listing}" if listing else "animcli list"
+    return f"{hint}; the nearest are {', '.join(near)} ({where} shows all {len(options)})"
 
 
 def suggestion(word: str, choices: Iterable[str]) -> str:

@@ -16,6 +16,7 @@ from click.testing import CliRunner
 from animcli.cli.main import LISTS, cli, list_entries
 from animcli.curves.rotation_modes import ROTATION_MODE_TABLE
 from animcli.curves.scalar_modes import SCALAR_MODE_TABLE
+from animcli.curves.timeline import ROTATION_EXTRAPOLATION, SCALAR_EXTRAPOLATION
 from animcli.formats import READERS, WRITERS
 from animcli.rotation_forms import ROTATION_FORM_TABLE
 
@@ -47,7 +48,9 @@ def test_list_prints_every_name_from_the_tables(what: str) -> None:
         "easings": [n for n in SCALAR_MODE_TABLE if n.endswith(("-in", "-out", "-in-out"))],
         "orders": ["XYZ", "zyx", "ZXZ"],
         "forms": list(ROTATION_FORM_TABLE),
-        "formats": [*READERS, *WRITERS],
+        "formats": [*READERS, *WRITERS, "svg", "pdf", "glb", "gltf", "bvh", "yaml"],
+        "extrapolations": sorted({*SCALAR_EXTRAPOLATION, *ROTATION_EXTRAPOLATION}),
+        "shapes": ["polyline", "line", "box", "circle"],
     }[what]
     names = [line.split()[0] for line in result.stdout.splitlines()]
     for name in expected:
@@ -214,3 +217,36 @@ def test_second_derivatives_match_the_spline_and_the_rate_of_angular_velocity(tm
     h = 1e-4  # a central difference of the angular velocity, a step a hundred times coarser
     rate = (clip.derivative(t[inner] + h, ["r"])["r"] - clip.derivative(t[inner] - h, ["r"])["r"]) / (2 * h)
     assert np.allclose(dw[inner], rate, atol=1e-3 * np.abs(dw).max())
+
+
+def test_help_and_version_answer_as_people_type_them() -> None:
+    top = run("help")
+    assert top.exit_code == 0 and "Commands:" in top.output
+    render = run("help", "render")
+    assert render.exit_code == 0 and render.output.startswith("Usage: ") and " render [OPTIONS] CLIP" in render.output
+    assert run("help", "nope").exit_code == 2
+    assert run("-V").output == run("--version").output != ""
+
+
+def test_the_command_list_is_whole_and_render_help_names_every_output() -> None:
+    listing = run("--help").output.split("Commands:", 1)[1].split("\n\n", 1)[0]
+    assert "..." not in listing and "…" not in listing
+    assert len([ln for ln in listing.splitlines() if ln.strip()]) == len(cli.commands)  # one line each
+    text = " ".join(run("render", "--help").output.split())
+    for output in ("GIF", "MP4", "WebM", "HTML player", "PNG frames", "standard output"):
+        assert output in text, output
+
+
+def test_an_unknown_table_suffix_is_refused_with_the_formats(tmp_path: Path) -> None:
+    result = run("interpolate", str(ROOT / "examples" / "arm.yaml"), "-o", str(tmp_path / "x.xlsx"))
+    assert result.exit_code == 2 and not (tmp_path / "x.xlsx").exists()
+    assert ".csv (csv)" in result.stderr and ".json (json)" in result.stderr and "--format" in result.stderr
+    forced = run("interpolate", str(ROOT / "examples" / "arm.yaml"), "-o", str(tmp_path / "x.xlsx"), "--format", "tsv")
+    assert forced.exit_code == 0 and "\t" in (tmp_path / "x.xlsx").read_text()
+
+
+def test_one_of_a_thing_is_said_in_the_singular(tmp_path: Path) -> None:
+    clip = tmp_path / "one.yaml"
+    clip.write_text("animcli: 1\nchannels:\n  x: {keys: [[0, 1]]}\n")
+    text = run("check", str(clip)).output
+    assert "1 channel," in text and "1 key from" in text, text

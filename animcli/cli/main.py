@@ -36,6 +36,18 @@ from .common import (
 )
 from .options import NumberList, channels_option, max_option, rotations_option, size_option, time_range_options
 
+SHORT_HELP = (  # each command's line in animcli --help, whole (click cuts longer ones with ...)
+    "Sample channels to CSV, TSV or JSON tables.",
+    "Validate clips; print a summary and warnings.",
+    "Write a clip as glTF 2.0 (.gltf, .glb) or BVH.",
+    "Write a glTF, BVH or clip file as an editable YAML clip.",
+    "Turn dense motion (mocap, bakes) into few keys within a bound.",
+    "Convert orientations between forms.",
+    "Plot channels over time, keys marked (PNG, SVG, PDF).",
+    "Animate the figure: GIF, MP4, WebM, HTML player, PNG frames.",
+    "Show the help of animcli, or of one command.",
+    "List modes, easings, orders, forms, shapes and formats.",
+)
 MAX_GRID = 10_000_000
 MAX_FRAMES = 20_000
 READABLE = ", ".join(f"{r.name} ({', '.join(r.suffixes)}: {r.help})" for r in READERS.values())
@@ -60,7 +72,7 @@ MODES = (_listing(f"Scalar modes: {', '.join(SCALAR_MODE_TABLE)}.") + "\n\n"
 @click.group(context_settings={"help_option_names": ["-h", "--help"], "max_content_width": 100},
              epilog=f"CLIP is any readable source: {READABLE}; '-' reads standard input.",
              invoke_without_command=True)  # fmt: skip
-@click.version_option(__version__, prog_name="animcli")
+@click.version_option(__version__, "--version", "-V", prog_name="animcli")
 @click.pass_context
 def cli(ctx: click.Context) -> None:
     """Keyframes in, motion out.
@@ -87,12 +99,13 @@ def cli(ctx: click.Context) -> None:
         ctx.exit(2)
 
 
-@cli.command(epilog=f"Table formats (from --format, else the -o suffix, else csv): {TABLE_HELP}.\n\n"
+@cli.command(short_help=SHORT_HELP[0],
+             epilog=f"Table formats (from --format, else the -o suffix, else csv): {TABLE_HELP}.\n\n"
              f"\b\nRotation forms (REP):\n{FORMS}")  # fmt: skip
 @click.argument("clips", nargs=-1, required=True, metavar="CLIP...")
 @click.option("-o", "--output", metavar="OUT",
               help="Write here (atomically) instead of standard output; with several clips, a folder.")  # fmt: skip
-@click.option("--fps", type=float, help="Samples per second (default: the clip's fps).")
+@click.option("--fps", type=float, metavar="FPS", help="Samples per second (default: the clip's fps).")
 @click.option("--step", type=float, metavar="DT", help="Seconds between samples.")
 @click.option("--samples", type=int, metavar="N", help="N evenly spaced samples, both ends included.")
 @click.option("--times", type=NumberList(), metavar="T1,T2,...", help="Exactly these sample times.")
@@ -200,7 +213,7 @@ def _interpolate_one(clip: str, output: str | None, writer: Any, sampling: dict[
         writer.write(fh, header, spec.chunks(grid.blocks(rows)), precision, len(grid))
 
 
-@cli.command()
+@cli.command(short_help=SHORT_HELP[1])
 @click.argument("clips", nargs=-1, required=True, metavar="CLIP...")
 @click.option("--strict", is_flag=True, help="Warnings fail too (exit 1), as errors do.")
 @click.option("--format", "fmt", type=click.Choice(["text", "json"]), default="text", show_default=True,
@@ -260,19 +273,18 @@ def _diagnostic(item: object, level: str, code: str) -> dict[str, object]:
             "message": getattr(item, "message", str(item))}  # fmt: skip
 
 
-@cli.command()
+@cli.command(short_help=SHORT_HELP[2])
 @click.argument("clip", metavar="CLIP")
-@click.option("-o", "--output", required=True, metavar="OUT.gltf|OUT.glb|OUT.bvh",
+@click.option("-o", "--output", required=True, metavar="OUT.{gltf,glb,bvh}",
               help="The file: .glb binary glTF, .gltf with the buffer embedded, or .bvh.")  # fmt: skip
 @click.option("--max-error", type=click.FloatRange(min=0, min_open=True), default=1e-4, show_default=True,
-              help="Baked channels stay this close to the clip (its value units).")  # fmt: skip
+              metavar="E", help="Baked channels stay this close to the clip (its value units).")  # fmt: skip
 @click.option("--max-angle", type=click.FloatRange(min=0, min_open=True), default=0.01, show_default=True,
-              help="Baked rotations stay this close to the clip (degrees).")  # fmt: skip
+              metavar="DEG", help="Baked rotations stay this close to the clip (degrees).")  # fmt: skip
 @click.option("--order", default="ZXY", show_default=True, metavar="ORDER|keep",
               help="BVH: the rotation channels' order (intrinsic), or keep each BVH joint's own.")  # fmt: skip
-@click.option(
-    "--fps", type=click.FloatRange(min=0, min_open=True), help="BVH: frames per second (default: the clip's)."
-)
+@click.option("--fps", type=click.FloatRange(min=0, min_open=True), metavar="FPS",
+              help="BVH: frames per second (default: the clip's).")  # fmt: skip
 @animation_option
 @force_option
 @quiet_option
@@ -317,7 +329,7 @@ def _reinterpolate(clip: Clip, mode: str) -> None:
 
     both = [*SCALAR_MODE_TABLE, *ROTATION_MODE_TABLE]
     if mode not in both:
-        raise UsageError(f"unknown mode {mode!r}{unknown(mode, both)}")
+        raise UsageError(f"unknown mode {mode!r}{unknown(mode, both, 'modes')}")
     for ch in clip.channels.values():
         table = ROTATION_MODE_TABLE if ch.kind == "rotation" else SCALAR_MODE_TABLE
         if mode in table and ch.kind != "path":
@@ -325,7 +337,7 @@ def _reinterpolate(clip: Clip, mode: str) -> None:
             ch.modes = tuple(ch.curve.modes)
 
 
-@cli.command("import")
+@cli.command("import", short_help=SHORT_HELP[3])
 @click.argument("source", metavar="FILE")
 @click.option("-o", "--output", metavar="OUT.yaml", help="Write the clip here (atomically) instead of standard output.")
 @animation_option
@@ -370,17 +382,17 @@ def import_(source: str, output: str | None, animation: str | None, bvh_offsets:
         info(f"wrote {output} ({counted(len(loaded.channels), 'channel')})")
 
 
-@cli.command()
+@cli.command(short_help=SHORT_HELP[4])
 @click.argument("clip", metavar="CLIP")
 @click.option("-o", "--output", metavar="OUT.yaml", help="Write the clip here (atomically) instead of standard output.")
-@click.option("--max-error", type=click.FloatRange(min=0, min_open=True), default=1e-3, show_default=True,
+@click.option("--max-error", type=click.FloatRange(min=0, min_open=True), default=1e-3, show_default=True, metavar="E",
               help="Scalars and vectors stay this close to the source (value units, per component).")  # fmt: skip
-@click.option("--max-angle", type=click.FloatRange(min=0, min_open=True), default=0.1, show_default=True,
+@click.option("--max-angle", type=click.FloatRange(min=0, min_open=True), default=0.1, show_default=True, metavar="DEG",
               help="Rotation channels stay this close to the source (degrees, geodesic angle).")  # fmt: skip
 @click.option("--interp", type=click.Choice(INTERPS), default="auto", show_default=True,
               help="linear/slerp keys, cubic hermite keys, or per channel whichever needs fewer.")  # fmt: skip
 @click.option("--channels", metavar="A,B,...", help="Reduce only these channels (the rest are kept as they are).")
-@click.option("--fps", type=click.FloatRange(min=0, min_open=True),
+@click.option("--fps", type=click.FloatRange(min=0, min_open=True), metavar="FPS",
               help="The reference frame rate (default: the clip's fps).")  # fmt: skip
 @animation_option
 @force_option
@@ -422,7 +434,7 @@ def reduce(clip: str, output: str | None, max_error: float, max_angle: float, in
         info(f"wrote {output} ({counted(len(reports), 'channel')} reduced)")
 
 
-@cli.command(context_settings={"ignore_unknown_options": True}, epilog=f"\b\nForms:\n{FORMS}")
+@cli.command(short_help=SHORT_HELP[5], context_settings={"ignore_unknown_options": True}, epilog=f"\b\nForms:\n{FORMS}")
 @click.argument("source", metavar="FROM", type=click.UNPROCESSED)
 @click.argument("target", metavar="TO", type=click.UNPROCESSED)
 @click.argument("values", nargs=-1, type=float)
@@ -459,7 +471,7 @@ def convert(source: str, target: str, values: tuple[float, ...], radians: bool, 
     sys.stdout.writelines(format_rows(out, precision))
 
 
-@cli.command(epilog=MODES)
+@cli.command(short_help=SHORT_HELP[6], epilog=MODES)
 @click.argument("source", metavar="CLIP|SAMPLES.csv|-")
 @click.option("-o", "--output", required=True, metavar="OUT.{png,svg,pdf}|-",
               help="The picture (format from the extension); - for standard output, with --format.")  # fmt: skip
@@ -505,11 +517,11 @@ def plot(source: str, output: str, fmt: str | None, channels: str | None, rep: R
         info(f"wrote {output}")
 
 
-@cli.command(epilog=f"Animation formats: {ANIMATIONS}.")
+@cli.command(short_help=SHORT_HELP[7], epilog=f"Animation formats: {ANIMATIONS}.")
 @click.argument("clip", metavar="CLIP")
-@click.option("-o", "--output", required=True, metavar="OUT.gif|.mp4|.webm|.html|DIR/",
+@click.option("-o", "--output", required=True, metavar="OUT.{gif,mp4,webm,html}|DIR/|-",
               help="A GIF, a video, an HTML player or a folder of PNG frames, by the suffix.")  # fmt: skip
-@click.option("--fps", type=float, help="Frames per second (default: render.fps, else the clip's fps).")
+@click.option("--fps", type=float, metavar="FPS", help="Frames per second (default: render.fps, else the clip's fps).")
 @size_option("Frame size in pixels (default 480x480 or render.size).")
 @time_range_options("frame")
 @click.option("--camera", type=NumberList(2, "AZ,EL in degrees"), metavar="AZ,EL",
@@ -528,7 +540,8 @@ def plot(source: str, output: str, fmt: str | None, channels: str | None, rep: R
 def render(clip: str, output: str, fps: float | None, size: tuple[int, int] | None, start: float | None,
            end: float | None, camera: list[float] | None, max_frames: int, quality: int | None, fmt: str | None,
            show_time: bool, no_joints: bool, animation: str | None) -> None:  # fmt: skip
-    """Animate the clip's skeleton (or its rotation channels as boxes) to a GIF or PNG frames.
+    """Animate the clip's skeleton (or its rotation channels as boxes): a GIF, an MP4 or WebM video,
+    an HTML player, a folder of PNG frames, or (-o -) a GIF or first-frame PNG on standard output.
 
     \b
     Examples:
@@ -633,7 +646,30 @@ def _render_to_stdout(clip: str, fmt: str, fps: float | None, size: tuple[int, i
     sys.stdout.buffer.flush()
 
 
-LISTS = ("modes", "easings", "orders", "forms", "formats")
+LISTS = ("modes", "easings", "extrapolations", "orders", "forms", "shapes", "formats")
+EXTRAPOLATIONS = {  # name: (kinds it applies to, what it does)
+    "constant": ("scalar, rotation", "hold the first and last values (the default)"),
+    "linear": ("scalar", "continue along the end slopes"),
+    "cycle": ("scalar, rotation", "repeat the keyed span"),
+    "cycle-offset": ("scalar, rotation", "repeat it, each repetition starting where the last one ended"),
+    "pingpong": ("scalar, rotation", "play it forth, then back, and again"),
+}
+SHAPES = {  # draw: entries of a skeleton joint, in the joint's frame
+    "polyline": "[[x, y], ...] or {polyline: [...]}: a line through the points (closed when it ends where it "
+    "starts; fill: colours it)",
+    "line": "{line: [[x, y], [x, y]]}: one segment",
+    "box": "{box: [w, h]} or [w, h, d], centred at at: (faces: shaded or distinct)",
+    "circle": "{circle: r}: a disc in 2D, a ring facing the camera in 3D, centred at at:",
+}
+OUTPUTS = [  # what the other commands write, by suffix (the table and animation writers are in formats)
+    ("png", ".png", "plot", "a PNG picture (plot -o OUT.png)"),
+    ("svg", ".svg", "plot", "an SVG picture"),
+    ("pdf", ".pdf", "plot", "a PDF picture"),
+    ("gltf", ".gltf", "export", "glTF 2.0 JSON with its buffer embedded"),
+    ("glb", ".glb", "export", "binary glTF 2.0"),
+    ("bvh", ".bvh", "export", "BVH motion capture"),
+    ("yaml", ".yaml", "import, reduce", "an animcli clip (YAML format 1)"),
+]
 
 
 def list_entries(what: str) -> list[dict[str, str]]:
@@ -654,12 +690,44 @@ def list_entries(what: str) -> list[dict[str, str]]:
                 for o in rot.EULER_ORDERS]  # fmt: skip
     if what == "forms":
         return [{"name": n, "kind": "rotation form", "help": f.help} for n, f in ROTATION_FORM_TABLE.items()]
+    if what == "extrapolations":
+        return [{"name": n, "kind": kinds, "help": text} for n, (kinds, text) in EXTRAPOLATIONS.items()]
+    if what == "shapes":
+        return [{"name": n, "kind": "shape", "help": text} for n, text in SHAPES.items()]
     return ([{"name": r.name, "kind": "reader", "help": f"{', '.join(r.suffixes)}: {r.help}"} for r in READERS.values()]
             + [{"name": w.name, "kind": f"{w.kind} writer", "help": f"{'DIR/' if w.folder else ', '.join(w.suffixes)}: "
-                f"{w.help}"} for w in writers("table") + writers("animation")])  # fmt: skip
+                f"{w.help}"} for w in writers("table") + writers("animation")]
+            + [{"name": n, "kind": f"{k} writer", "help": f"{suffix}: {text}"}
+               for n, suffix, k, text in OUTPUTS])  # fmt: skip
 
 
-@cli.command("list")
+@cli.command("help", short_help=SHORT_HELP[8])
+@click.argument("command", required=False, metavar="[COMMAND]")
+@click.pass_context
+def help_(ctx: click.Context, command: str | None) -> None:
+    """Show the help of animcli, or of one command (the same as COMMAND --help).
+
+    \b
+    Examples:
+      animcli help
+      animcli help render
+    """
+    from ..errors import unknown
+
+    group = ctx.parent.command if ctx.parent is not None else cli
+    assert isinstance(group, click.Group)
+    if command is None:
+        assert ctx.parent is not None
+        click.echo(group.get_help(ctx.parent))
+        return
+    found = group.get_command(ctx, command)
+    if found is None:
+        raise click.UsageError(f"no command {command!r}{unknown(command, group.list_commands(ctx))}")
+    with click.Context(found, info_name=command, parent=ctx.parent) as sub:
+        click.echo(found.get_help(sub))
+
+
+@cli.command("list", short_help=SHORT_HELP[9])
 @click.argument("what", type=click.Choice(LISTS))
 @click.option("--json", "as_json", is_flag=True, help="One JSON array of {name, kind, help}.")
 @quiet_option
@@ -683,7 +751,7 @@ def list_(what: str, as_json: bool) -> None:
         return
     width = max(len(e["name"]) for e in entries)
     for e in entries:
-        kind = f"[{e['kind']}] " if what in ("modes", "formats") else ""
+        kind = f"[{e['kind']}] " if what in ("modes", "formats", "extrapolations") else ""
         click.echo(f"{e['name']:<{width}}  {kind}{e['help']}")
 
 

@@ -77,7 +77,7 @@ def rotations_option(help_text: str) -> Callable[[F], F]:
 
 def channels_option(fn: F) -> F:
     """``--channels A,B``: the channels to show, in the clip's order."""
-    return click.option("--channels", metavar="A,B", help="Only these channels (columns stay in file order).")(fn)
+    return click.option("--channels", metavar="A,B,...", help="Only these channels (columns stay in file order).")(fn)
 
 
 def time_range_options(noun: str) -> Callable[[F], F]:

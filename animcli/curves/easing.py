@@ -117,7 +117,7 @@ def ease(name: str, u: Array) -> tuple[Array, Array]:
         from ..errors import unknown
 
         names = [f + "-" + o for f in _IN for o in FORMS]
-        raise ValueError(f"unknown easing {name!r}{unknown(name, names)}")
+        raise ValueError(f"unknown easing {name!r}{unknown(name, names, 'easings')}")
     u = np.asarray(u, dtype=np.float64)
     if form == "in":
         v, d = _IN[family](u)

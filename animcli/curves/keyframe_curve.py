@@ -93,7 +93,7 @@ def checked_modes(interp: str | Sequence[str], k: int, table: Mapping[str, Any],
         if m not in table:
             from ..errors import unknown
 
-            raise ValueError(f"unknown {what} mode {m!r}{unknown(m, list(table))}")
+            raise ValueError(f"unknown {what} mode {m!r}{unknown(m, list(table), 'modes')}")
     return modes
 
 

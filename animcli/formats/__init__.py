@@ -127,8 +127,8 @@ def writers(kind: str) -> list[Writer]:
 
 def writer_for(path: str | None, kind: str, name: str | None = None) -> Writer:
     """The writer named ``name``, else the one whose suffix ``path`` has (a folder for a path
-    ending in ``/`` or naming an existing folder), else the first of ``kind``; ``UsageError`` when
-    nothing fits."""
+    ending in ``/`` or naming an existing folder), else for a table without a suffix the first (CSV);
+    ``UsageError`` when nothing fits (an unknown suffix: ``out.xlsx``)."""
     choices = writers(kind)
     if name is not None:
         for w in choices:
@@ -146,8 +146,11 @@ def writer_for(path: str | None, kind: str, name: str | None = None) -> Writer:
     for w in choices:
         if not w.folder and low.endswith(w.suffixes):
             return w
+    if kind == "table" and not os.path.splitext(os.path.basename(path))[1]:
+        return choices[0]  # no suffix (/dev/stdout, a FIFO): CSV
     if kind == "table":
-        return choices[0]
+        names = ", ".join(f"{' or '.join(w.suffixes)} ({w.name})" for w in choices)
+        raise UsageError(f"cannot tell the table format of {path!r}; name {names}, or give --format")
     names = ", ".join(f"{w.suffixes[0]} ({w.name})" if not w.folder else "a folder ending in / (png frames)"
                       for w in choices)  # fmt: skip
     raise UsageError(f"cannot tell the output format of {path!r}; name {names}")

@@ -434,12 +434,22 @@ def cross_kind(value: str, options: tuple[str, ...]) -> str:
     return ""
 
 
+LISTINGS = {
+    "interpolation mode": "modes",
+    "rotation interpolation mode": "modes",
+    "easing": "easings",
+    "Euler order": "orders",
+    "extrapolation": "extrapolations",
+}  # what `animcli list` shows them
+
+
 def choice(node: yaml.Node, ctx: Ctx, where: str, options: tuple[str, ...], what: str) -> str:
     """One of ``choices`` (``ClipError`` naming the nearest when not)."""
     value = text(node, ctx, where)
     if value not in options:
         other = cross_kind(value, options)
-        raise ctx.error(node, where, f"unknown {what} {value!r}{other or unknown(value, options)}")
+        listing = LISTINGS.get(what, "")
+        raise ctx.error(node, where, f"unknown {what} {value!r}{other or unknown(value, options, listing)}")
     return value
 
 

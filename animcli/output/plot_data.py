@@ -251,7 +251,7 @@ def check_compare_modes(modes: list[str]) -> None:
     """``UsageError`` for a name that is no scalar or rotation mode."""
     for m in modes:
         if m not in ROTATION_MODES and m not in SCALAR_MODES:
-            raise UsageError(f"unknown mode {m!r} in --compare{unknown(m, (*ROTATION_MODES, *SCALAR_MODES))}")
+            raise UsageError(f"unknown mode {m!r} in --compare{unknown(m, (*ROTATION_MODES, *SCALAR_MODES), 'modes')}")
 
 
 def plot_source(
