@@ -221,14 +221,23 @@ class Clip:
                           angular: str = "world") -> dict[str, Array]:  # fmt: skip
         """Second time derivatives, the rate of :meth:`derivative`'s values (value units per s²;
         angular acceleration ``(M, 3)`` for rotations, in the frame ``angular`` names; a path's
-        acceleration and, with a frame, its angular acceleration), by a forward difference of the
-        analytic first derivative over 1e-6 s (so at a key, the segment leaving it; backward at and
-        after the last key)."""
+        acceleration and, with a frame, its angular acceleration). Scalar and vector channels give
+        it analytically (:meth:`ScalarChannel.sample` with ``order=2``: at a key, the segment
+        leaving it); rotations and paths by a forward difference of the analytic first derivative
+        over 1e-6 s (backward at and after the last key)."""
         t = np.asarray(times, dtype=np.float64).reshape(-1)
-        h = 1e-6 * np.maximum(1.0, np.abs(t))
-        now, later = self.derivative(t, names, angular), self.derivative(t + h, names, angular)
-        earlier = self.derivative(t - h, names, angular)
         out = {}
+        wanted = [n for n in self.channels if names is None or n in names]
+        for name in wanted:
+            curve = self.channels[name].curve
+            if isinstance(curve, ScalarChannel):
+                out[name] = curve.sample(t, order=2)
+        rest = [n for n in wanted if n not in out]
+        if not rest:
+            return out
+        h = 1e-6 * np.maximum(1.0, np.abs(t))
+        now, later = self.derivative(t, rest, angular), self.derivative(t + h, rest, angular)
+        earlier = self.derivative(t - h, rest, angular)
         for name in now:
             ch = self.channels[name]
             back = (t >= ch.key_times[-1])[:, None]

@@ -186,3 +186,13 @@ def test_long_way_warning_with_shortest_false():
     )
     (w,) = clip.warnings
     assert "long way" in w.message and w.line == 6 and w.where == "channels.r.keys[1]"
+
+
+def test_a_duplicate_joint_name_is_reported_at_both_joints() -> None:
+    text = ("animcli: 1\nchannels:\n  a: {keys: [[0, 0], [1, 1]]}\nskeleton:\n  body:\n    rotate: a\n    children:\n"
+            "      arm: {translate: [1, 0]}\n  leg:\n    children:\n      arm: {translate: [0, 1]}\n")  # fmt: skip
+    with pytest.raises(animcli.ClipError) as info:
+        animcli.loads(text, "dup.yaml")
+    err = info.value
+    assert (err.line, err.col, err.where) == (11, 12, "skeleton.leg.children.arm")
+    assert "skeleton.body.children.arm at line 8:12" in err.message

@@ -49,6 +49,10 @@ def test_against_scipy(mode, reference, keys):
     s = np.linspace(t[0], t[-1], 4001)
     np.testing.assert_allclose(ch.sample(s), ref(s), atol=1e-11)
     np.testing.assert_allclose(ch.sample(s, derivative=True), ref(s, 1), atol=1e-9)
+    # the second derivative analytically, to rounding (a forward difference was 2.6e-6 off): issue 25
+    scale = float(np.max(np.abs(ref(s, 2))))
+    np.testing.assert_allclose(ch.sample(s, order=2), ref(s, 2), rtol=0, atol=1e-11 * scale if mode != "bezier"
+                               else 1e-8 * scale)  # fmt: skip
     # scalar channels too
     ch1 = ScalarChannel(t, p[:, 1], interp=mode)
     np.testing.assert_allclose(ch1.sample(s), reference(t, p[:, 1])(s), atol=1e-11)
@@ -378,3 +382,30 @@ def test_turning_times_are_the_splines_own_turning_points() -> None:
     np.testing.assert_allclose(ours, np.sort(theirs), atol=1e-9)
     assert ScalarChannel(t, v, "linear").turning_times().size == 0
     assert ScalarChannel(t, v, "back-in").turning_times() is None
+
+
+@pytest.mark.parametrize("extrapolate", ["constant", "linear", "cycle", "pingpong", "cycle-offset"])
+def test_second_derivative_outside_the_keys_follows_the_extrapolation(extrapolate: str, keys) -> None:  # type: ignore[no-untyped-def]
+    t, p = keys
+    ch = ScalarChannel(t, p, interp="natural", extrapolate=extrapolate)
+    period = t[-1] - t[0]
+    before, inside = t[0] - 0.3 * period, t[0] + 0.7 * period
+    got = ch.sample(np.array([before, t[-1] + 0.3 * period]), order=2)
+    if extrapolate in ("constant", "linear"):
+        assert np.all(got == 0.0)
+    else:  # a repetition (forth or back) has the same curvature as the span it repeats
+        inner = inside if extrapolate != "pingpong" else t[0] + 0.3 * period
+        assert np.allclose(got[0], ch.sample(np.array([inner]), order=2)[0], atol=1e-9)
+
+
+def test_second_derivative_of_easings_and_handles_is_their_curvature(rng) -> None:  # type: ignore[no-untyped-def]
+    t = np.array([0.0, 0.7, 2.0, 2.5])
+    p = np.array([0.0, 3.0, -1.0, 2.0])
+    opts = [{}, {"in": [-0.2, 1.0], "out": [0.3, -2.0]}, {"in": [-0.4, 0.5], "out": [0.1, 0.0]}, {}]
+    for interp, options in (("sine-in-out", None), ("back-out", None), ("bezier", opts)):
+        ch = ScalarChannel(t, p, interp=interp, options=options)
+        s = np.sort(rng.uniform(0.01, 2.49, 400))
+        s = s[np.min(np.abs(s[:, None] - t[None]), axis=1) > 1e-3]
+        h = 1e-5
+        rate = (ch.sample(s + h, order=1) - ch.sample(s - h, order=1)) / (2 * h)
+        assert np.allclose(ch.sample(s, order=2), rate, rtol=1e-5, atol=1e-5 * np.abs(rate).max()), interp

@@ -35,8 +35,10 @@ class BezierSegments:
     def __post_init__(self) -> None:
         self.lengths = np.diff(self.times)
 
-    def evaluate(self, t: Array, seg: Segments, derivative: bool) -> Array:
-        """Values ``(M, D)`` (or d/dt) at times ``t (M,)`` inside their segments."""
+    def evaluate(self, t: Array, seg: Segments, order: int) -> Array:
+        """Values ``(M, D)`` (``order`` 1: d/dt, 2: d²/dt²) at times ``t (M,)`` inside their
+        segments; the derivatives from the parametric ones, ``y'/X'`` and ``(y''X' - y'X'')/X'³``
+        with ``X = L·x``."""
         length = seg.take(self.lengths)
         u = t - seg.take(self.times[:-1])
         u /= length
@@ -46,13 +48,18 @@ class BezierSegments:
         y = seg.take(self.y)
         r = (1.0 - s)[:, None]
         sc = s[:, None]
-        if not derivative:
+        if not order:
             return r**3 * y[:, 0] + 3 * r * r * sc * y[:, 1] + 3 * r * sc * sc * y[:, 2] + sc**3 * y[:, 3]
         dy = 3 * r * r * (y[:, 1] - y[:, 0]) + 6 * r * sc * (y[:, 2] - y[:, 1]) + 3 * sc * sc * (y[:, 3] - y[:, 2])
         _, dx = unit_cubic_bezier(x1, x2, s)
         dx = (dx * length)[:, None]
         with np.errstate(divide="ignore", invalid="ignore"):
-            return np.where(dx > 0, dy / np.where(dx > 0, dx, 1.0), np.where(dy == 0, 0.0, np.inf * np.sign(dy)))
+            if order == 1:
+                return np.where(dx > 0, dy / np.where(dx > 0, dx, 1.0), np.where(dy == 0, 0.0, np.inf * np.sign(dy)))
+            ddy = 6 * r * (y[:, 2] - 2 * y[:, 1] + y[:, 0]) + 6 * sc * (y[:, 3] - 2 * y[:, 2] + y[:, 1])
+            ddx = (6 * (1.0 - s) * (x2 - 2 * x1) + 6 * s * (1.0 - 2 * x2 + x1)) * length
+            safe = np.where(dx > 0, dx, 1.0)
+            return np.where(dx > 0, (ddy * safe - dy * ddx[:, None]) / safe**3, np.inf)
 
 
 def bezier_handles(

@@ -153,8 +153,12 @@ class ScalarChannel(KeyframeCurve):
 
     def sample(self, t: ArrayLike, order: int = 0, derivative: bool = False) -> Array:
         """Values at times ``t`` (any shape), or with ``order=1`` (``derivative``) the analytic
-        time derivative in value units per second."""
+        time derivative in value units per second, with ``order=2`` the second (units per s²):
+        analytic for the polynomial segments (linear, the cubic families, hermite, the splines)
+        and Bézier handles; for easings, a central difference of their analytic rate."""
         order = 1 if derivative else order
+        if order not in (0, 1, 2):
+            raise ValueError(f"order is 0, 1 or 2, not {order!r}")
         if self._all_linear and order == 0 and self.extrapolate == "constant" and len(self.times) > 1:
             t = np.asarray(t, dtype=np.float64)
             return self._shaped(self._inside(t.reshape(-1), 0, False), t.shape, 0)
@@ -170,6 +174,8 @@ class ScalarChannel(KeyframeCurve):
         p = self.values
         if self.extrapolate == "cycle-offset" and not order:
             out += k[:, None] * (p[-1] - p[0])
+        elif self.extrapolate == "linear" and order == 2:
+            out[(t < self.times[0]) | (t > self.times[-1])] = 0.0  # straight lines
         elif self.extrapolate == "linear":
             out = self._extend_linearly(t, out, bool(order))
         return out
@@ -179,7 +185,7 @@ class ScalarChannel(KeyframeCurve):
         t0, tn = float(times[0]), float(times[-1])
         ends = np.array([t0, tn])
         seg = Segments(len(times) - 1, index=np.array([0, len(times) - 2]))
-        slope = self._segment_values(ends, seg, True)
+        slope = self._segment_values(ends, seg, 1)
         before, after = t < t0, t > tn
         if derivative:
             out[before] = slope[0]
@@ -197,16 +203,20 @@ class ScalarChannel(KeyframeCurve):
                 return np.interp(t, times, p[:, 0])[:, None]
             return np.stack([np.interp(t, times, p[:, d]) for d in range(p.shape[1])], axis=1)
         seg = segments(times, t)
-        out = self._segment_values(t, seg, bool(order))
+        out = self._segment_values(t, seg, order)
         return pin_ends(out, t, times, p[0], p[-1], seg, bool(order), hold_ends)
 
-    def _segment_values(self, t: Array, seg: Segments, derivative: bool) -> Array:
+    def _segment_values(self, t: Array, seg: Segments, order: int) -> Array:
         if self._one_special is not None:  # no polynomial segments at all
-            return self._special_mode(self._one_special, t, seg, derivative)
+            return self._special_mode(self._one_special, t, seg, order)
         s = t - seg.take(self._knots)
         s = s[:, None]
         c3, c2, c1 = seg.take(self._coef[:, 3]), seg.take(self._coef[:, 2]), seg.take(self._coef[:, 1])
-        if derivative:
+        if order == 2:  # 6 c3 s + 2 c2
+            c3 *= 6 * s
+            c3 += 2 * c2
+            out = c3
+        elif order == 1:
             c3 *= 3 * s
             c3 += 2 * c2
             c3 *= s
@@ -221,10 +231,10 @@ class ScalarChannel(KeyframeCurve):
             c3 += seg.take(self._coef[:, 0])
             out = c3
         if self._any_special:
-            self._special_segments(t, seg, out, derivative)
+            self._special_segments(t, seg, out, order)
         return out
 
-    def _special_segments(self, t: Array, seg: Segments, out: Array, derivative: bool) -> None:
+    def _special_segments(self, t: Array, seg: Segments, out: Array, order: int) -> None:
         i = seg.index
         special = self._special[i]
         if not np.any(special):
@@ -233,24 +243,37 @@ class ScalarChannel(KeyframeCurve):
         codes = self._mode_code[i[idx]]
         for code in np.unique(codes):
             rows = idx[codes == code]
-            out[rows] = self._special_mode(SCALAR_MODES[code], t[rows], seg.subset(rows), derivative)
+            out[rows] = self._special_mode(SCALAR_MODES[code], t[rows], seg.subset(rows), order)
 
-    def _special_mode(self, mode: str, t: Array, seg: Segments, derivative: bool) -> Array:
-        """Values ``(m, D)`` of easing, CSS cubic-bezier or Bezier-handle segments."""
+    def _special_mode(self, mode: str, t: Array, seg: Segments, order: int) -> Array:
+        """Values ``(m, D)`` (or their ``order``-th time derivative) of easing, CSS cubic-bezier or
+        Bezier-handle segments."""
         p = self.values
         family = SCALAR_MODE_TABLE[mode].family
         if family == "bezier":
             assert self._bezier is not None
-            return self._bezier.evaluate(t, seg, derivative)
+            return self._bezier.evaluate(t, seg, order)
         h = seg.take(self._lengths)
         u = np.clip((t - seg.take(self._knots)) / h, 0.0, 1.0)
+        span = seg.take(self._spans)
+        if order == 2:  # the rate's central difference in u (one-sided at the segment's ends)
+            du = 1e-5
+            lo, hi = np.maximum(u - du, 0.0), np.minimum(u + du, 1.0)
+            rate = [self._ease_rate(mode, family, seg, x) for x in (lo, hi)]
+            return span * ((rate[1] - rate[0]) / ((hi - lo) * h * h))[:, None]  # type: ignore[no-any-return]
         if family == "css":
             c = seg.take(self._css)
             e, de = css_cubic_bezier(c[:, 0], c[:, 1], c[:, 2], c[:, 3], u)
         else:
             e, de = ease(mode, u)
-        span = seg.take(self._spans)
-        return span * (de / h)[:, None] if derivative else seg.take(p[:-1]) + span * e[:, None]
+        return span * (de / h)[:, None] if order else seg.take(p[:-1]) + span * e[:, None]
+
+    def _ease_rate(self, mode: str, family: str, seg: Segments, u: Array) -> Array:
+        """d e / d u of an easing or CSS cubic-bezier segment at ``u``."""
+        if family == "css":
+            c = seg.take(self._css)
+            return css_cubic_bezier(c[:, 0], c[:, 1], c[:, 2], c[:, 3], u)[1]
+        return ease(mode, u)[1]
 
 
 __all__ = ["CUBIC_MODES", "SCALAR_MODES", "ScalarChannel"]

@@ -41,6 +41,7 @@ class _Reader:
         self.joints: list[Joint] = []
         self.nodes: list[dict[str, yaml.Node]] = []
         self.wheres: list[str] = []
+        self.marks: list[yaml.Node] = []  # each joint's node, where its errors point
 
     def channel(self, node: yaml.Node, where: str, kinds: tuple[str, ...], what: str) -> Channel:
         name = N.text(node, self.ctx, where)
@@ -92,6 +93,7 @@ class _Reader:
         self.joints.append(joint)
         self.nodes.append(m)
         self.wheres.append(where)
+        self.marks.append(node)
         index = len(self.joints) - 1
         if "children" in m:
             for child, cnode in N.mapping(m["children"], self.ctx, f"{where}.children").items():
@@ -211,10 +213,14 @@ def parse_skeleton(node: yaml.Node, ctx: N.Ctx, channels: dict[str, Channel]) ->
     for name, jnode in roots.items():
         N.check_name(node, name, ctx, f"skeleton.{name}", "joint")
         reader.read(jnode, f"skeleton.{name}", name, -1)
-    names = [j.name for j in reader.joints]
-    for i, name in enumerate(names):
-        if names.index(name) != i:
-            raise ctx.error(node, "skeleton", f"two joints are called {name!r}; joint names must be unique")
+    first: dict[str, int] = {}
+    for i, joint in enumerate(reader.joints):
+        k = first.setdefault(joint.name, i)
+        if k != i:
+            mark = reader.marks[k].start_mark
+            raise ctx.error(reader.marks[i], reader.wheres[i], f"two joints are called {joint.name!r}, this one and "
+                            f"{reader.wheres[k]} at line {mark.line + 1}:{mark.column + 1}; joint names must be "
+                            "unique")  # fmt: skip
     reasons = [r for j, m in zip(reader.joints, reader.nodes, strict=True) if (r := _why_3d(j, m, channels))]
     if reasons:
         _check_3d(reader, ctx, channels, reasons[0])
