@@ -128,3 +128,9 @@ def test_the_examples_pass_check_strict_but_those_the_readme_names() -> None:
         done = subprocess.run([sys.executable, "-m", "animcli", "check", "--strict", "-q", str(example)],
                               capture_output=True, text=True, timeout=120)  # fmt: skip
         assert (done.returncode == 0) == (example.name not in STRICT_EXCEPTIONS), (example.name, done.stderr)
+
+
+@pytest.mark.parametrize("field", ["shortest:", "{line:", "faces:", "camera:", "projection:", "extrapolate:", "fill:"])
+def test_every_field_has_an_example_in_the_format_docs(field: str) -> None:
+    blocks = [body for lang, body in FENCE.findall((ROOT / "docs" / "format.md").read_text()) if lang == "yaml"]
+    assert any(field in body for body in blocks), field
