@@ -191,3 +191,34 @@ def test_sphere_view_fits_the_path_and_labels_its_axes(clip, tmp_path):
     draw(data, str(tmp_path / "s.svg"), (800, 900))
     texts = svg_texts(tmp_path / "s.svg")
     assert {"x", "y", "z"} <= set(texts)
+
+
+def test_a_take_keyed_on_every_frame_plots_in_seconds_with_its_keys_drawn(tmp_path, monkeypatch):
+    """A key marker was one matplotlib artist per key and component: a 30,000-frame one-joint take
+    took 128-212 s and 1.2-1.6 GB to plot (issue 25, 16). The markers of one mode are one artist."""
+    import time
+
+    from matplotlib.axes import Axes
+
+    frames = 30_000
+    angles = np.cumsum(np.random.default_rng(25).normal(size=(frames, 3)), axis=0)
+    text = ["HIERARCHY", "ROOT a", "{", "OFFSET 0 0 0", "CHANNELS 3 Zrotation Xrotation Yrotation", "End Site", "{",
+            "OFFSET 0 1 0", "}", "}", "MOTION", f"Frames: {frames}", "Frame Time: 0.0333333"]  # fmt: skip
+    path = tmp_path / "long.bvh"
+    path.write_text("\n".join(text + [" ".join(f"{v:.4f}" for v in row) for row in angles]) + "\n")
+    clip = animcli.load(path)
+    data = from_clip(clip, list(clip.channels), Representation("quat"))
+    points: list[int] = []
+    real = Axes.plot
+
+    def counted(self, *args, **kwargs):  # type: ignore[no-untyped-def]
+        lines = real(self, *args, **kwargs)
+        points.extend(len(line.get_xdata()) for line in lines if line.get_marker() not in (None, "None", ""))
+        return lines
+
+    monkeypatch.setattr(Axes, "plot", counted)
+    start = time.perf_counter()
+    draw(data, str(tmp_path / "long.png"), (1000, 400))
+    assert time.perf_counter() - start < 30
+    assert 1 <= len(points) <= 8  # a line of markers per mode and component
+    assert sum(points) == 4 * frames  # every key drawn

@@ -185,16 +185,16 @@ def _draw_panel(ax, panel, modes: list[str], result: PlotResult) -> None:  # typ
     compared = any(c.group for c in panel.curves)
     if panel.keys is not None:
         keys = panel.keys
-        shown: set[str] = set()
-        for c in range(keys.y.shape[1]):
-            for i, mode in enumerate(keys.modes):
-                # under --compare several modes are drawn through the same keys: the markers
-                # are plain keys, not the channel's own mode
-                kind = "" if compared else mode
-                label = ("keys" if compared else f"key ({mode})") if kind not in shown else None
-                shown.add(kind)
-                ax.plot(keys.t[i], keys.y[i, c], MODE_MARKERS.get(kind, "o"), color="black", ms=5, mfc="white",
-                        mew=1.2, label=label, zorder=5)  # fmt: skip
+        # one line of markers per mode and component, not one per key: a take keyed on every frame
+        # has 30,000 keys, and an artist each cost minutes and a gigabyte. Under --compare several
+        # modes are drawn through the same keys: the markers are plain keys, not the channel's own mode.
+        kinds = np.array([""] * len(keys.modes)) if compared else np.asarray(keys.modes, dtype=object)
+        for kind in dict.fromkeys(kinds.tolist()):
+            at = kinds == kind
+            for c in range(keys.y.shape[1]):
+                label = ("keys" if compared else f"key ({kind})") if c == 0 else None
+                ax.plot(keys.t[at], keys.y[at, c], MODE_MARKERS.get(kind, "o"), linestyle="none", color="black",
+                        ms=5, mfc="white", mew=1.2, label=label, zorder=5)  # fmt: skip
     handles, labels = ax.get_legend_handles_labels()
     if any(c.group for c in panel.curves):
         handles, labels = _comparison_legend(ax, panel, modes, handles, labels)
