@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from . import rotations as rot
-from .clip import Channel, Clip
+from .clip import Clip
 from .curves.keyframe_curve import codes_of, distinct
 from .curves.rotation import RotationChannel
 from .curves.rotation_modes import ROTATION_MODE_TABLE
@@ -39,15 +41,58 @@ def summary(clip: Clip) -> list[str]:
 
 
 def clip_warnings(clip: Clip) -> list[ClipWarning]:
-    """The loader's warnings, then those found by sampling each channel."""
+    """The loader's warnings, then those found by sampling each channel. The gimbal-lock
+    prefilter runs once for every group of Euler-keyed channels that share their key times, order
+    and modes (a take's joints), so a channel that cannot come near lock costs no sampling."""
     out = list(clip.warnings)
+    near = _near_lock_all(clip)
     for name, ch in clip.channels.items():
         if ch.kind == "rotation":
-            out += _rotation_warnings(clip, name)
+            out += _rotation_warnings(clip, name, near.get(name))
         elif ch.kind != "path":
             out += _overshoot(clip, name)
         out += _silent_surprises(clip, name)
     return out
+
+
+def _singular(order: str) -> np.ndarray:
+    """The middle Euler angles at gimbal lock of ``order``: 0 and π (proper), ±π/2 (Tait–Bryan)."""
+    return np.array((0.0, np.pi) if order[0].lower() == order[2].lower() else (-np.pi / 2, np.pi / 2))
+
+
+def _near_lock_all(clip: Clip) -> dict[str, np.ndarray]:
+    """:func:`_near_lock` of every Euler-keyed rotation channel, computed per group of channels
+    with the same key times, order and modes on their stacked keys ``(J, K, 4)``."""
+    groups: dict[tuple[int, str, int], list[str]] = {}
+    for name, ch in clip.channels.items():
+        info = clip.rotation_info.get(name)
+        if ch.kind == "rotation" and info is not None and info.euler_keyed and len(ch.key_times) >= 2:
+            groups.setdefault((id(ch.key_times), info.order, id(ch.modes)), []).append(name)
+    out: dict[str, np.ndarray] = {}
+    for (_, order, _), names in groups.items():
+        first = clip.channels[names[0]]
+        q = np.stack([clip.channels[n].curve.quats for n in names])  # type: ignore[union-attr]
+        masks = _near_lock_keys(q, first.modes, order)
+        out.update(zip(names, masks, strict=True))
+    return out
+
+
+def _near_lock_keys(q: np.ndarray, modes: Sequence[str], order: str) -> np.ndarray:
+    """Which segments ``(J, K-1)`` of ``J`` channels' unit keys ``q (J, K, 4)`` may come within
+    ``NEAR_LOCK`` of gimbal lock of ``order``.
+
+    The middle Euler angle moves no more than the orientation does, so a segment on the great arc
+    between its keys (angle θ) stays within θ/2 of a key's middle angle; segments of other modes
+    get twice the angles of it and its neighbours. The rest need no samples."""
+    j, k = q.shape[:2]
+    key_dist = _lock_distance(rot.euler_middle_from_quat(q.reshape(-1, 4), order), _singular(order)).reshape(j, k)
+    theta = 2 * np.arccos(np.clip(np.einsum("jki,jki->jk", q[:, 1:], q[:, :-1]), -1.0, 1.0))
+    names = distinct(modes[:-1])
+    arc = np.array([ROTATION_MODE_TABLE[m].on_arc for m in names])[codes_of(modes[:-1], names)]
+    zero = np.zeros((j, 1))
+    around = theta + np.concatenate((zero, theta[:, :-1]), axis=1) + np.concatenate((theta[:, 1:], zero), axis=1)
+    reach = np.where(arc, theta / 2, 2 * around)
+    return np.minimum(key_dist[:, :-1], key_dist[:, 1:]) - reach < 2 * NEAR_LOCK  # type: ignore[no-any-return]
 
 
 def _silent_surprises(clip: Clip, name: str) -> list[ClipWarning]:
@@ -124,27 +169,6 @@ def _dense_times(key_times: np.ndarray, segments: np.ndarray | None = None) -> n
     return np.append(t, key_times[-1])
 
 
-def _near_lock(ch: Channel, order: str, singular: np.ndarray) -> np.ndarray | None:
-    """Which segments may come within ``NEAR_LOCK`` of gimbal lock (``None``: all of them).
-
-    The middle Euler angle moves no more than the orientation does, so a segment on the great arc
-    between its keys (angle θ) stays within θ/2 of a key's middle angle; segments of other modes
-    get twice the angles of it and its neighbours. The rest need no samples."""
-    curve = ch.curve
-    assert isinstance(curve, RotationChannel)
-    keys = ch.key_times
-    if len(keys) < 3:
-        return None
-    q = curve.quats
-    key_dist = _lock_distance(rot.euler_middle_from_quat(q, order), singular)
-    theta = 2 * np.arccos(np.clip(np.einsum("ij,ij->i", q[1:], q[:-1]), -1.0, 1.0))
-    names = distinct(ch.modes[:-1])
-    arc = np.array([ROTATION_MODE_TABLE[m].on_arc for m in names])[codes_of(ch.modes[:-1], names)]
-    around = theta + np.concatenate(([0.0], theta[:-1])) + np.concatenate((theta[1:], [0.0]))
-    reach = np.where(arc, theta / 2, 2 * around)
-    return np.minimum(key_dist[:-1], key_dist[1:]) - reach < 2 * NEAR_LOCK  # type: ignore[no-any-return]
-
-
 def _lock_distance(middle: np.ndarray, singular: np.ndarray) -> np.ndarray:
     """How far middle Euler angles ``(n,)`` are from the nearer of the two singular ones (radians)."""
     return np.minimum(np.abs(middle - singular[0]), np.abs(middle - singular[1]))  # type: ignore[no-any-return]
@@ -182,7 +206,9 @@ def _overshoot(clip: Clip, name: str) -> list[ClipWarning]:
     return out
 
 
-def _rotation_warnings(clip: Clip, name: str) -> list[ClipWarning]:
+def _rotation_warnings(clip: Clip, name: str, near: np.ndarray | None = None) -> list[ClipWarning]:
+    """Sign flips between written quaternion keys, and gimbal lock along Euler-keyed channels
+    (``near``: which segments may come near it, from :func:`_near_lock_all`; ``None``: all)."""
     info = clip.rotation_info.get(name)
     out: list[ClipWarning] = []
     if info is None:
@@ -195,14 +221,14 @@ def _rotation_warnings(clip: Clip, name: str) -> list[ClipWarning]:
                                       "with 'shortest: false' this turns the long way"),
                                clip.source, **_located(clip, name), where=f"channels.{name}.keys[{i1}]",
                                code="sign-flip"))  # fmt: skip
-    if info.euler_keyed:
+    if info.euler_keyed and not (near is not None and not near.any()):  # no segment can come near lock
         ch = clip.channels[name]
-        singular = (0.0, np.pi) if info.order[0].lower() == info.order[2].lower() else (-np.pi / 2, np.pi / 2)
-        t = _dense_times(ch.key_times, _near_lock(ch, info.order, np.array(singular)))
+        singular = _singular(info.order)
+        t = _dense_times(ch.key_times, near)
         q = ch.curve.sample(t)
         angles, lock = rot.euler_from_quat_gimbal(q, info.order)
         mid = angles[:, 1]
-        dist = _lock_distance(mid, np.array(singular))
+        dist = _lock_distance(mid, singular)
         if np.any(lock):
             j = int(np.argmax(lock))
             out.append(ClipWarning(f"passes through gimbal lock of {info.order} at t={t[j]:.6g} (the middle angle "

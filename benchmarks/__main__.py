@@ -4,7 +4,8 @@ Ratios are the peer's time over ours (higher is better); each time is the median
 after a warm-up. Peers are test-only dependencies. Also reports the checks of the
 performance issue that are not ratios (streaming memory), and the large-clips issue's limits
 (``python -m benchmarks large`` runs only those), and ``reduce`` against Douglas–Peucker and
-gltf-transform (``python -m benchmarks reduce``).
+gltf-transform (``python -m benchmarks reduce``), and issue 25's limits for hostile and dense
+files (``python -m benchmarks hostile``).
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ from . import (
     bvh_cases,
     curves_cases,
     gltf_cases,
+    hostile_checks,
     kinematics_cases,
     large_clip_checks,
     output_cases,
@@ -74,6 +76,10 @@ def main() -> int:
                 print(line, flush=True)
         if not only or "reduce" in only:
             for line in reduce_cases.report(folder):
+                print(line, flush=True)
+        if not only or "hostile" in only:
+            print()
+            for line in hostile_checks.checks(folder):
                 print(line, flush=True)
     return 0
 

@@ -278,20 +278,41 @@ def test_fuzzing_fields_gives_only_located_errors(model: str) -> None:
 # -- size: linear in the file, no read cap ---------------------------------------------------------
 
 
+def _best_load_time(data: bytes, name: str) -> float:
+    times = []
+    for _ in range(2):
+        start = time.perf_counter()
+        read_clip_bytes(data, name)
+        times.append(time.perf_counter() - start)
+    return min(times)
+
+
 def test_a_long_chain_of_nodes_loads_in_linear_time() -> None:
-    n = 100_000
-    doc = copy.deepcopy(BASE)
-    doc["nodes"] = [{"name": f"n{i}", "children": [i + 1], "translation": [0, 1, 0]} for i in range(n - 1)]
-    doc["nodes"].append({"name": f"n{n - 1}"})
-    doc["scenes"] = [{"nodes": [0]}]
-    doc["animations"][0]["channels"] = [{"sampler": 0, "target": {"node": n - 1, "path": "rotation"}}]
-    doc["animations"][0]["channels"][0]["sampler"] = 0
-    doc.pop("meshes", None)
-    data = json.dumps(doc).encode()
-    start = time.perf_counter()
-    clip = read_clip_bytes(data, "chain.gltf")
-    assert time.perf_counter() - start < 10  # quadratic: 201 s
-    assert clip.skeleton is not None and len(clip.skeleton.joints) == n
+    """A chain of 10⁵ nodes took 201 s (membership tests in a list). Four times the nodes take
+    about four times as long, not sixteen (benchmarks/hostile_checks.py times the 10⁵ nodes)."""
+    from benchmarks.hostile_checks import gltf_chain
+
+    small, big = (gltf_chain(n).encode() for n in (6_000, 24_000))
+    ratio = _best_load_time(big, "big.gltf") / _best_load_time(small, "small.gltf")
+    assert ratio < 8, ratio
+    clip = read_clip_bytes(big, "big.gltf")
+    assert clip.skeleton is not None and len(clip.skeleton.joints) == 24_000
+
+
+def test_bvh_loaders_are_linear_in_the_joints() -> None:
+    """20,000 sibling joints took 50 s (every joint scanned per joint); 10⁴ nested joints 73 s to check."""
+    from animcli.checks import clip_warnings
+    from benchmarks.hostile_checks import bvh_nested, bvh_siblings
+
+    for make in (lambda n: bvh_siblings(n, channels=True), bvh_nested):
+        small, big = (make(n).encode() for n in (1_000, 4_000))
+        ratio = _best_load_time(big, "big.bvh") / _best_load_time(small, "small.bvh")
+        assert ratio < 8, ratio
+        clip = read_clip_bytes(big, "big.bvh")
+        start = time.perf_counter()
+        clip_warnings(clip)
+        per_joint = (time.perf_counter() - start) / 4_000
+        assert per_joint < 2e-3  # the warnings' prefilter is one pass over all joints (≈7 ms a channel before)
 
 
 def test_a_glb_larger_than_64_mib_is_read_whole(tmp_path: Path) -> None:

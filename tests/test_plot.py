@@ -196,8 +196,6 @@ def test_sphere_view_fits_the_path_and_labels_its_axes(clip, tmp_path):
 def test_a_take_keyed_on_every_frame_plots_in_seconds_with_its_keys_drawn(tmp_path, monkeypatch):
     """A key marker was one matplotlib artist per key and component: a 30,000-frame one-joint take
     took 128-212 s and 1.2-1.6 GB to plot (issue 25, 16). The markers of one mode are one artist."""
-    import time
-
     from matplotlib.axes import Axes
 
     frames = 30_000
@@ -217,8 +215,6 @@ def test_a_take_keyed_on_every_frame_plots_in_seconds_with_its_keys_drawn(tmp_pa
         return lines
 
     monkeypatch.setattr(Axes, "plot", counted)
-    start = time.perf_counter()
-    draw(data, str(tmp_path / "long.png"), (1000, 400))
-    assert time.perf_counter() - start < 30
+    draw(data, str(tmp_path / "long.png"), (1000, 400))  # benchmarks/hostile_checks.py times it
     assert 1 <= len(points) <= 8  # a line of markers per mode and component
     assert sum(points) == 4 * frames  # every key drawn

@@ -25,8 +25,15 @@ NO_OPTIONS: Mapping[str, Any] = MappingProxyType({})  # the options of a key tha
 CSS_DEFAULT = (0.25, 0.1, 0.25, 1.0)  # CSS's `ease`, the cubic-bezier a key gets without `bezier:`
 
 
+_last_checked: list[Any] = [None]  # a weak reference to the last read-only times array checked
+
+
 def checked_times(times: ArrayLike) -> Array:
-    """Key times ``(K,)``: at least one, finite, strictly increasing (``ValueError`` else)."""
+    """Key times ``(K,)``: at least one, finite, strictly increasing (``ValueError`` else). A
+    read-only array is checked once however many curves share it (a take's joints do)."""
+    last = _last_checked[0]
+    if last is not None and last() is times:
+        return times  # type: ignore[return-value]
     t = np.asarray(times, dtype=np.float64)
     if t.ndim != 1 or len(t) == 0:
         raise ValueError("times must be a non-empty 1-D array")
@@ -34,6 +41,10 @@ def checked_times(times: ArrayLike) -> Array:
         raise ValueError("key times must be finite")
     if np.any(np.diff(t) <= 0):
         raise ValueError("key times must strictly increase")
+    if t is times and not t.flags.writeable:
+        import weakref
+
+        _last_checked[0] = weakref.ref(t)
     return t
 
 
@@ -51,9 +62,25 @@ def codes_of(values: Sequence[Any], names: Sequence[Any]) -> NDArray[np.intp]:
     """``(len(values),)``: each entry's index in ``names`` (a read-only broadcast, no memory per
     entry, when there is one name)."""
     if len(names) == 1:
-        return np.broadcast_to(np.intp(0), (len(values),))
+        return uniform_codes(0, len(values))
     index = {name: i for i, name in enumerate(names)}
     return np.fromiter(map(index.__getitem__, values), dtype=np.intp, count=len(values))
+
+
+_codes: dict[tuple[int, int], NDArray[np.intp]] = {}  # read-only runs of one code, shared
+
+
+def uniform_codes(code: int, n: int) -> NDArray[np.intp]:
+    """``(n,)`` entries of ``code``, read-only and shared by every curve that asks for the same
+    (``np.broadcast_to`` cost ~15 µs a call, three calls a curve: 0.9 s for a file of 20,000 joints)."""
+    found = _codes.get((code, n))
+    if found is None:
+        if len(_codes) > 32:
+            _codes.clear()
+        found = np.full(n, code, dtype=np.intp)
+        found.flags.writeable = False
+        _codes[(code, n)] = found
+    return found
 
 
 _uniform: dict[tuple[int, int], tuple[Any, ...]] = {}  # the per-key tuples of one repeated value, shared
@@ -144,7 +171,7 @@ class KeyframeCurve:
         self._knots = self.times[:-1] if len(self.times) > 1 else self.times
         self._inv_length = _inverse_lengths(self.times)
         self._ease_names: list[str] = []
-        self._ease_codes = np.broadcast_to(np.intp(-1), (nseg,))
+        self._ease_codes = uniform_codes(-1, nseg)
         self._css_source: Sequence[Mapping[str, Any]] = ()  # the keys' options, read by _css when needed
         self._css_cache: Array | None = None
 
@@ -213,7 +240,7 @@ class KeyframeCurve:
         if nseg <= 0:
             self._ease_codes = np.zeros(0, dtype=np.intp)
         elif len(order) == 1:  # one easing (or none) everywhere: no array per segment
-            self._ease_codes = np.broadcast_to(np.intp(order[0]), (nseg,))
+            self._ease_codes = uniform_codes(order[0], nseg)
         else:
             self._ease_codes = np.array(order, dtype=np.intp)[codes_of(eases[:-1], segment_eases)]
         self._css_source, self._css_cache = options, None

@@ -27,6 +27,7 @@ from ..skeleton import Joint, Rotate, Shape, Skeleton
 
 Array = NDArray[np.float64]
 AXES = ("X", "Y", "Z")
+BATCH_FRAMES = 256  # takes of at most this many frames convert their joints' rotations in one call
 MIN_FRAME_TIME = 1e-9  # seconds: a billion frames a second (a shorter time overflows its rate)
 CHANNEL_NAMES = {f"{a}{kind}" for a in AXES for kind in ("position", "rotation")}
 
@@ -252,6 +253,7 @@ def read(data: bytes, source: str, bvh_offsets: str = "replace") -> Clip:
     child_offsets: dict[int, list[Array]] = {}  # each joint's children's OFFSETs, found in one pass
     for c in joints:
         child_offsets.setdefault(c.parent, []).append(c.offset)
+    quats = _joint_quats(joints, frames) if len(frames) <= BATCH_FRAMES else {}
     for index, (j, name) in enumerate(zip(joints, names, strict=True)):
         cols = {c: j.first_channel + k for k, c in enumerate(j.channels)}
         translate: list[float | str] | str = list(j.offset.tolist())
@@ -270,7 +272,7 @@ def read(data: bytes, source: str, bvh_offsets: str = "replace") -> Clip:
                 raise ClipError(f"joint {j.name!r} lists a rotation axis twice ({order})", file=source)
             full = order + "".join(a for a in "ZXY" if a not in order)  # missing axes turn by 0
             angles = _angles(frames, [cols[f"{a}rotation"] for a in order])
-            q = rot.quat_from_euler(angles, full, degrees=True)
+            q = quats[index] if index in quats else rot.quat_from_euler(angles, full, degrees=True)
             curves[f"{name}_rotation"] = RotationChannel(times, q, "slerp", order=full, euler_degrees=angles,
                                                          unit=True)  # fmt: skip
             written[f"{name}_rotation"] = (full, angles)
@@ -287,6 +289,25 @@ def read(data: bytes, source: str, bvh_offsets: str = "replace") -> Clip:
         clip.rotation_info[name] = _info(full)
         clip.channels[name].written_angles = angles  # the file's own degrees, in the joint's order
     return clip
+
+
+def _joint_quats(joints: list[BvhJoint], frames: Array) -> dict[int, Array]:
+    """Each rotating joint's quaternions ``(F, 4)``, converted for all joints of one order at once
+    (a file of many joints and few frames: one conversion per joint cost ~80 µs each)."""
+    groups: dict[str, list[tuple[int, Array]]] = {}
+    for index, j in enumerate(joints):
+        cols = {c: j.first_channel + k for k, c in enumerate(j.channels)}
+        order = "".join(c[0] for c in j.channels if c.endswith("rotation"))
+        if not order or len(set(order)) != len(order):
+            continue  # no rotation, or one the caller refuses with its message
+        full = order + "".join(a for a in "ZXY" if a not in order)
+        groups.setdefault(full, []).append((index, _angles(frames, [cols[f"{a}rotation"] for a in order])))
+    out: dict[int, Array] = {}
+    for full, members in groups.items():
+        stacked = np.stack([a for _, a in members], axis=1)  # (F, J, 3)
+        q = rot.quat_from_euler(stacked.reshape(-1, 3), full, degrees=True).reshape(len(frames), len(members), 4)
+        out.update((index, q[:, k]) for k, (index, _) in enumerate(members))
+    return out
 
 
 def _angles(frames: Array, columns: list[int]) -> Array:
