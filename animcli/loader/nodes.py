@@ -135,7 +135,7 @@ def _compose_text(text: str, ctx: Ctx, tokens: dict[str, R.Block | R.Run] | None
         mark = exc.problem_mark or exc.context_mark
         problem = exc.problem or exc.context or "invalid YAML"
         if "nesting depth" in problem:  # libyaml's limit on nested lists and mappings
-            problem = "nested too deep (lists and mappings inside each other more than 1,000 levels)"
+            problem = f"nested too deep (a clip nests lists and mappings at most {MAX_DEPTH} levels)"
         line = mark.line + 1 if mark else None
         col = mark.column + 1 if mark else None
         raise ClipError(f"YAML syntax: {problem}{_syntax_hint(problem, text, line)}", file=ctx.file, line=line,
