@@ -53,7 +53,7 @@ bench: $(STAMP)
 	$(BIN)/python -m benchmarks
 
 fuzz: $(STAMP)
-	ANIMCLI_FUZZ_EXAMPLES=3000 $(BIN)/python -m pytest tests/test_fuzz.py tests/test_loader.py -k "fail_cleanly or only_clip_error"
+	ANIMCLI_FUZZ_EXAMPLES=3000 $(BIN)/python -m pytest tests/test_fuzz.py tests/test_loader.py tests/test_hostile_gltf.py -k "fail_cleanly or only_clip_error or fuzzing"
 
 clean:
 	rm -rf $(VENV) out .pytest_cache .mypy_cache .ruff_cache node_modules

@@ -266,3 +266,22 @@ def test_a_stale_temporary_folder_of_frames_is_cleared_not_called_foreign(tmp_pa
     other.mkdir()
     (other / "notes.txt").write_text("mine")
     assert _run("render", str(ARM), "-o", f"{out}/", "--end", "0.1").returncode == 1  # not ours: refused
+
+
+@needs_video
+def test_ctrl_c_during_a_video_prints_one_line_and_nothing_of_ffmpeg(tmp_path: Path) -> None:
+    """A terminal's Ctrl-C signals the whole foreground process group: ffmpeg used to get it too and
+    print two lines after animcli's own."""
+    out = tmp_path / "long.mp4"
+    proc = subprocess.Popen([*ANIMCLI, "render", str(ARM), "-o", str(out), "--fps", "50", "--size", "640x640"],
+                            stderr=subprocess.PIPE, text=True, start_new_session=True)  # fmt: skip
+    try:
+        assert _wait_for(lambda: any(p.stat().st_size > 0 for p in tmp_path.glob(".animcli-*.mp4")))
+        os.killpg(proc.pid, signal.SIGINT)  # as a terminal does: to the group
+        _, stderr = proc.communicate(timeout=60)
+    finally:
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(proc.pid, signal.SIGKILL)
+    assert proc.returncode == 1
+    assert stderr.strip() == "animcli: error: interrupted; nothing was written", stderr
+    assert _leftovers(tmp_path) == [] and not out.exists()
