@@ -285,3 +285,14 @@ def test_ctrl_c_during_a_video_prints_one_line_and_nothing_of_ffmpeg(tmp_path: P
     assert proc.returncode == 1
     assert stderr.strip() == "animcli: error: interrupted; nothing was written", stderr
     assert _leftovers(tmp_path) == [] and not out.exists()
+
+
+def test_dev_stdout_onto_a_file_the_shell_appends_to_keeps_what_was_there(tmp_path: Path) -> None:
+    log = tmp_path / "log.csv"
+    log.write_text("old\n")
+    with open(log, "a") as fh:  # animcli ... -o /dev/stdout >> log.csv
+        done = subprocess.run([*ANIMCLI, "interpolate", str(ARM), "--samples", "2", "-o", "/dev/stdout", "-q"],
+                              stdout=fh, stderr=subprocess.PIPE, text=True, timeout=60)  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    lines = log.read_text().splitlines()
+    assert lines[0] == "old" and lines[1].startswith("t,") and len(lines) == 4

@@ -7,8 +7,9 @@ Every output path goes through :func:`output_target` first, which tells what is 
   when everything succeeded and is on disk (``fsync``); a replaced file keeps its permission
   bits; a read-only file is refused unless replacing read-only files is allowed
   (:data:`REPLACE_READ_ONLY`, the command line's ``--force``);
-- a FIFO, a character device (``/dev/null``, a terminal) or a path under ``/dev`` or ``/proc``
-  (``/dev/stdout``, ``/proc/self/fd/1``): written into directly, never renamed over;
+- a FIFO, a character device (``/dev/null``, a terminal) or an existing path under ``/dev`` or
+  ``/proc`` (``/dev/stdout``, ``/proc/self/fd/1``, even when it is a file the shell opened, perhaps
+  to append): written into directly, never renamed over;
 - a folder, a socket or a block device: refused.
 """
 
@@ -28,6 +29,7 @@ __all__ = ["REPLACE_READ_ONLY", "OutputError", "Target", "atomic_file", "atomic_
 
 REPLACE_READ_ONLY: contextvars.ContextVar[bool] = contextvars.ContextVar("animcli_replace_read_only", default=False)
 TEMP_PREFIX = ".animcli-"
+DESCRIPTOR_FOLDERS = ("/dev/", "/proc/")  # paths that name an open descriptor (/dev/stdout, /proc/self/fd/1)
 
 
 class Target(NamedTuple):
@@ -54,13 +56,11 @@ def output_target(path: str) -> Target:
         raise OutputError(f"{path}: is a folder")
     if st is not None and (stat.S_ISFIFO(st.st_mode) or stat.S_ISCHR(st.st_mode)):
         return Target(path, True, None)
-    if real.startswith(("/dev/", "/proc/")) and (st is None or not stat.S_ISREG(st.st_mode)):
-        return Target(path, True, None)
     if st is not None and not stat.S_ISREG(st.st_mode):
         kind = "a socket" if stat.S_ISSOCK(st.st_mode) else "a block device" if stat.S_ISBLK(st.st_mode) else "special"
         raise OutputError(f"{path}: is {kind}; animcli writes regular files, FIFOs and character devices")
-    if st is not None and real.startswith(("/dev/", "/proc/")):
-        return Target(path, True, None)  # /dev/stdout redirected to a file: the shell's file, written into
+    if st is not None and (os.path.abspath(path).startswith(DESCRIPTOR_FOLDERS) or real.startswith(DESCRIPTOR_FOLDERS)):
+        return Target(path, True, None)  # /dev/stdout redirected to a file (>> log): the shell's file, written into
     folder = os.path.dirname(real)
     if not os.path.isdir(folder):
         raise OutputError(f"{path}: folder {os.path.dirname(os.path.abspath(path))} does not exist")
@@ -78,8 +78,8 @@ def atomic_file(path: str, mode: str = "w") -> Iterator[IO]:
     (on any failure, Ctrl-C or a signal, removed, and an existing ``path`` left untouched); a
     FIFO or device is written into directly."""
     target = output_target(path)
-    if target.direct:
-        with _wrapped(path), _open(target.path, mode) as fh:
+    if target.direct:  # appending: a file behind /dev/stdout keeps what the shell's >> kept (w truncated it)
+        with _wrapped(path), _open(target.path, mode.replace("w", "a")) as fh:
             yield fh
         return
     with _replacing(path, target, ".tmp") as tmp:
@@ -106,7 +106,7 @@ def atomic_path(path: str, suffix: str = ".tmp") -> Iterator[str]:
         tmp = os.path.join(folder, "out" + suffix)
         with _wrapped(path):
             yield tmp
-        with _wrapped(path), open(tmp, "rb") as src, open(target.path, "wb") as dst:
+        with _wrapped(path), open(tmp, "rb") as src, open(target.path, "ab") as dst:
             shutil.copyfileobj(src, dst, 1 << 20)
 
 
