@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -121,7 +122,7 @@ def _silent_surprises(clip: Clip, name: str) -> list[ClipWarning]:
     return out
 
 
-def _located(clip: Clip, name: str) -> dict[str, int | None]:
+def _located(clip: Clip, name: str) -> dict[str, Any]:
     """``line`` and ``col`` of channel ``name`` in its file (``None`` where unknown), for a warning."""
     line, col = clip.marks.get(name, (None, None))
     return {"line": line, "col": col}

@@ -64,6 +64,7 @@ class ClipWarning(NamedTuple):
     col: int | None = None
     where: str = ""
     code: str = "warning"  # what kind of surprise, for machines (``check --format json``)
+    level: str = "warning"  # or "info": worth knowing, never a problem (``check --strict`` passes)
 
     def __str__(self) -> str:
         return str(ClipError(self.message, file=self.file, line=self.line, col=self.col, where=self.where))

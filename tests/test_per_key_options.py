@@ -61,9 +61,56 @@ def test_an_option_no_governing_mode_takes_is_refused_with_its_location(key, whe
     assert where in str(err.value) and words in str(err.value)
 
 
-def test_in_on_the_first_key_is_refused():
+def test_in_on_the_first_key_is_kept_and_noted_where_the_segment_beside_it_takes_it():
+    """What exporters write (in and out on every key) loads: the first key's in and the last
+    key's out belong to no segment and are kept (issue 26); beside a mode that has no such option
+    they are still refused."""
+    clip = animcli.loads("channels:\n  x: {interp: hermite, keys: [{t: 0, v: 0, in: 1}, [1, 1]]}\n")
+    assert clip.channels["x"].curve.options[0]["in"] == 1.0
+    notes = [w for w in clip.warnings if w.code == "end-tangent"]
+    assert len(notes) == 1 and notes[0].level == "info" and "keys[0].in" in notes[0].message
     with pytest.raises(animcli.ClipError, match="no segment is arriving"):
-        animcli.loads("channels:\n  x: {interp: hermite, keys: [{t: 0, v: 0, in: 1}, [1, 1]]}\n")
+        animcli.loads("channels:\n  x: {interp: linear, keys: [{t: 0, v: 0, in: 1}, [1, 1]]}\n")
+
+
+def test_a_uniform_key_list_with_in_and_out_on_every_key_loads_and_round_trips() -> None:
+    from animcli.formats.yaml_clip import dump
+
+    text = """channels:
+  h: {interp: hermite, keys: [{t: 0, v: 0, in: 2, out: 1}, {t: 1, v: 1, in: 0, out: 0}, {t: 2, v: 0, in: -1, out: -3}]}
+  b:
+    interp: bezier
+    keys: [{t: 0, v: 0, in: [-0.2, -0.1], out: [0.3, 0.5]}, {t: 1, v: 1, in: [-0.3, 0], out: [0.3, 0]}]
+  r:
+    type: rotation
+    interp: hermite
+    keys: [{t: 0, quat: [1, 0, 0, 0], in: [0, 0, 0, 0.1], out: [0, 0, 0, 0.5]},
+           {t: 1, quat: [0.7071, 0, 0, 0.7071], in: [0, 0, 0, 0.2], out: [0, 0, 0, 0.3]}]
+"""
+    clip = animcli.loads(text)
+    assert sorted(w.where for w in clip.warnings if w.code == "end-tangent") == [
+        "channels.b",
+        "channels.h",
+        "channels.r",
+    ]
+    back = animcli.loads(dump(clip))
+    t = np.linspace(-1, 3, 81)
+    for name in ("h", "b", "r"):
+        assert np.array_equal(back.sample(t)[name], clip.sample(t)[name])
+        assert back.channels[name].curve.options[0].get("in") is not None  # kept as written
+
+
+def test_under_linear_extrapolation_the_end_tangents_set_the_slope_beyond_the_keys() -> None:
+    """As Blender's end handles do: before the first key along its in, after the last along its out."""
+    clip = animcli.loads("""channels:
+  h: {interp: hermite, extrapolate: linear, keys: [{t: 0, v: 0, in: 2, out: 1}, {t: 1, v: 1}, {t: 2, v: 0, out: -3}]}
+  b: {interp: bezier, extrapolate: linear, keys: [{t: 0, v: 0, in: [-0.2, -0.1], out: [0.3, 0.5]}, {t: 1, v: 1}]}
+  plain: {interp: hermite, extrapolate: linear, keys: [{t: 0, v: 0, out: 1}, {t: 1, v: 1, in: 0.5}]}
+""")
+    got = clip.sample(np.array([-1.0, 3.0]))
+    assert np.allclose(got["h"], [-2.0, -3.0])
+    assert np.isclose(got["b"][0], -0.5)  # the handle's dv / dt = -0.1 / -0.2
+    assert np.allclose(got["plain"], [-1.0, 1.0 + 2 * 0.5])  # no outer tangents: the curve's own end slopes
 
 
 def test_per_key_data_a_caller_can_reach_is_immutable() -> None:

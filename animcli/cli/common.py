@@ -39,7 +39,13 @@ def warn_all(warnings: Iterable[ClipWarning], more: str = "animcli check --forma
     lines: list[str] = []
     seen: dict[tuple[str, str], int] = {}
     counted: dict[tuple[str, str], tuple[int, ClipWarning]] = {}  # the line that counts the rest
+    ctx = click.get_current_context(silent=True)
+    quiet = ctx is not None and ctx.meta.get("animcli.quiet")
     for w in warnings:
+        if w.level == "info":  # worth knowing, never a problem: an informational line (-q drops it)
+            if not quiet:
+                lines.append(f"{PROG}: info: {w}\n")
+            continue
         key = (w.where.split(".keys[", 1)[0], w.code)
         seen[key] = seen.get(key, 0) + 1
         if seen[key] <= SAME_WARNINGS:

@@ -257,9 +257,9 @@ def check(clips: tuple[str, ...], strict: bool, fmt: str, animation: str | None)
             for line in summary(loaded):
                 click.echo(line)
         found = clip_warnings(loaded)
-        failed |= strict and bool(found)
+        failed |= strict and any(w.level == "warning" for w in found)  # infos never fail
         if fmt == "json":
-            click.echo("".join(json.dumps(_diagnostic(w, "warning", w.code)) + "\n" for w in found), nl=False)
+            click.echo("".join(json.dumps(_diagnostic(w, w.level, w.code)) + "\n" for w in found), nl=False)
         else:
             warn_all(found)
     if failed:

@@ -185,7 +185,7 @@ class ScalarChannel(KeyframeCurve):
         t0, tn = float(times[0]), float(times[-1])
         ends = np.array([t0, tn])
         seg = Segments(len(times) - 1, index=np.array([0, len(times) - 2]))
-        slope = self._segment_values(ends, seg, 1)
+        slope = self._end_slopes(self._segment_values(ends, seg, 1))
         before, after = t < t0, t > tn
         if derivative:
             out[before] = slope[0]
@@ -193,6 +193,23 @@ class ScalarChannel(KeyframeCurve):
         else:
             out[before] += (t[before] - t0)[:, None] * slope[0]
             out[after] += (t[after] - tn)[:, None] * slope[1]
+        return out
+
+    def _end_slopes(self, curve_slopes: Array) -> Array:
+        """The slopes ``(2, D)`` a linear extrapolation follows: the first key's ``in`` and the last
+        key's ``out`` where given (a hermite slope, or a handle's ``dv / dt``: Blender extends along
+        the end handles), else the curve's own slope at its ends."""
+        out = curve_slopes.copy()
+        for row, (k, side) in enumerate(((0, "in"), (len(self.times) - 1, "out"))):
+            given = self.options[k].get(side)
+            if given is None:
+                continue
+            if isinstance(given, tuple) and len(given) == 2 and np.ndim(given[0]) == 0:  # a handle (dt, dv)
+                dt, dv = float(given[0]), np.asarray(given[1], dtype=np.float64)
+                if dt != 0:
+                    out[row] = dv / dt
+            else:
+                out[row] = np.asarray(given, dtype=np.float64)
         return out
 
     def _inside(self, t: Array, order: int, hold_ends: bool) -> Array:

@@ -141,9 +141,7 @@ def _channel(name: str, ch: Channel) -> list[str]:
     if per_key is not None:
         lines.append("      interp: [" + ", ".join(per_key) + "]")
     for side in ("in", "out"):
-        entries = [o.get(side) for o in curve.options]
-        if entries:  # the first key has no arriving segment, the last no leaving one
-            entries[0 if side == "in" else -1] = None
+        entries = [o.get(side) for o in curve.options]  # the ends' outer ones too: kept as given
         if any(e is not None for e in entries):
             lines.append(f"      {side}: [" + ", ".join("null" if e is None else _value(e) for e in entries) + "]")
     return lines

@@ -349,8 +349,24 @@ def _scalar_channel(
     width = max(dim, 1)
     options = [_scalar_options(i, raw_opts, modes, channel_opts, ctx, f"{where}.keys[{i}]", width, dim > 0, warnings)
                for i in range(len(keys))]  # fmt: skip
+    _note_end_tangents([i for i, f in ((0, "in"), (len(keys) - 1, "out")) if f in raw_opts[i]], len(keys),
+                       extrapolate == "linear", keys, ctx, where, warnings)  # fmt: skip
     curve = ScalarChannel(np.array(times), np.array(values, dtype=np.float64), modes, extrapolate, options)
     return Channel(name, "vector" if dim else "scalar", curve, width, np.array(times), modes)
+
+
+def _note_end_tangents(ends: list[int], count: int, linear: bool, keys: Any, ctx: N.Ctx, where: str,
+                       warnings: list[ClipWarning]) -> None:  # fmt: skip
+    """One note (level info) when the first key has an ``in`` or the last an ``out``: no segment
+    uses them, so they are kept and ignored (under ``extrapolate: linear``, they set the slope)."""
+    if not ends or count < 2:
+        return
+    names = " and ".join(f"keys[{i}].{'in' if i == 0 else 'out'}" for i in ends)
+    use = "they set the slope beyond the ends (extrapolate: linear)" if linear else "they are kept and ignored"
+    node = keys[ends[0]] if isinstance(keys, list) else None
+    line, col = _mark(node) if node is not None else (None, None)
+    warnings.append(ClipWarning(f"{names}: no segment uses an end key's outer tangent; {use}", ctx.file, line, col,
+                                where, "end-tangent", "info"))  # fmt: skip
 
 
 def _scalar_settings(m: dict[str, yaml.Node], ctx: N.Ctx, where: str) -> tuple[str, str, dict[str, Any]]:
@@ -418,6 +434,13 @@ def _scalar_options(
         side = OPTION_SIDES.get(f)
         candidates = [leaving] if side == "leaving" else [arriving] if side == "arriving" else [arriving, leaving]
         governing = [m for m in candidates if m is not None and f in SCALAR_MODE_TABLE[m].options]
+        end = (f == "in" and arriving is None) or (f == "out" and leaving is None)
+        if not governing and end:
+            # the first key's in, the last key's out: no segment uses them (exporters write them on
+            # every key); kept, read as the segment on the other side reads its own, and under
+            # extrapolate: linear they set the slope beyond the key, as Blender's end handles do
+            other = leaving if f == "in" else arriving
+            governing = [other] if other is not None and f in SCALAR_MODE_TABLE[other].options else []
         if not governing:
             raise ctx.error(node, f"{kw}.{f}", _not_taken(f, side, arriving, leaving))
         kind = SCALAR_MODE_TABLE[governing[0]].options[f]
@@ -505,12 +528,16 @@ def _rotation_channel(
         options.append(opts)
     for i, o in enumerate(options):
         for side, seg in (("in", modes[i - 1] if i > 0 else None), ("out", modes[i] if i < len(modes) - 1 else None)):
+            if seg is None and len(modes) > 1:  # an end key's outer tangent: kept and unused, beside hermite
+                seg = modes[0] if side == "in" else modes[-2]
             if side in o and seg != "hermite":
                 where_ = f"{where}.keys[{i}].{side}"
                 node = N.mapping(keys[i], ctx, where_)[side]
                 raise ctx.error(node, where_, f"'{side}' (a quaternion tangent, w, x, y, z per second) is an option of "
                                 f"hermite segments, and the segment {'arriving at' if side == 'in' else 'leaving'} "
                                 f"this key is {seg or 'none'}")  # fmt: skip
+    _note_end_tangents([i for i, f in ((0, "in"), (len(keys) - 1, "out")) if f in options[i]], len(keys), False,
+                       keys, ctx, where, warnings)  # fmt: skip
     qa = _to_quats(key_forms, key_numbers)
     # the keys written as quaternions, with their written signs, for check's sign-flip warnings
     info.written_index = np.array([i for i, (f, _) in enumerate(key_forms)
