@@ -18,6 +18,7 @@ if TYPE_CHECKING:
     from .skeleton import Skeleton
 
 Array = NDArray[np.float64]
+UP_AXES = ("z", "y")  # the world axis that points up: animcli's own clips z, glTF and BVH y
 PATH_PARTS = ("orientation", "heading")  # what a skeleton may take from a path besides its position
 FK_BLOCK = 4096  # samples per block of joint_positions (the chains being composed are held for one block)
 NAME_RE = re.compile(r"[A-Za-z_][A-Za-z0-9_-]*\Z")  # channel and joint names: safe as column names
@@ -72,7 +73,8 @@ class Clip:
     (vector) and ``(M, 4)`` (rotation, unit quaternions w, x, y, z).
 
     ``contents`` lists what else the source file holds (a glTF file's animations); ``marks``
-    maps a channel's name to its line and column in the source.
+    maps a channel's name to its line and column in the source. ``up`` is the world axis that
+    points up, ``"z"`` (animcli's own clips by default) or ``"y"`` (glTF and BVH files).
     """
 
     def __init__(
@@ -90,7 +92,11 @@ class Clip:
         rotation_info: dict[str, Any] | None = None,
         contents: list[str] | None = None,
         marks: Mapping[str, tuple[int, int]] | None = None,
+        up: str = "z",
     ) -> None:
+        if up not in UP_AXES:
+            raise ValueError(f"up is one of {', '.join(UP_AXES)}, not {up!r}")
+        self.up = up
         self.channels = channels
         self.name = name
         self.fps = fps
@@ -127,6 +133,7 @@ class Clip:
         skeleton: Skeleton | None = None,
         render: Mapping[str, Any] | None = None,
         source: str = "<clip>",
+        up: str = "z",
     ) -> Clip:
         """A clip built from curves, without YAML (importers, the reducer and large data use it).
 
@@ -158,7 +165,7 @@ class Clip:
         t0 = first if start is None else float(start)
         t1 = max(last if end is None else float(end), t0)
         return cls(built, name=name, fps=float(fps), units=units, start=t0, end=t1, source=source,
-                   skeleton=skeleton, render=dict(render or {}))  # fmt: skip
+                   skeleton=skeleton, render=dict(render or {}), up=up)  # fmt: skip
 
     def sample(self, times: ArrayLike, names: list[str] | None = None) -> dict[str, Array]:
         """Values at ``times (M,)``: ``{name: (M,) | (M, D) | (M, 4) quaternions w, x, y, z}``

@@ -284,7 +284,7 @@ def read(data: bytes, source: str, bvh_offsets: str = "replace") -> Clip:
         raise ClipError("the file has no channels", file=source)
     clip = Clip.from_channels(curves, name=source.rsplit("/", 1)[-1].rsplit(".", 1)[0] or "take", fps=fps,
                               start=0.0, end=float(times[-1]),
-                              skeleton=Skeleton(skeleton, 3), source=source)  # fmt: skip
+                              skeleton=Skeleton(skeleton, 3), source=source, up="y")  # fmt: skip
     for name, (full, angles) in written.items():
         clip.rotation_info[name] = _info(full)
         clip.channels[name].written_angles = angles  # the file's own degrees, in the joint's order

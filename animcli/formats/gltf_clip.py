@@ -61,7 +61,9 @@ def clip_of(doc: Document, a: int) -> Clip:
     skeleton = _skeleton(doc, names, bound, curves)
     name = animation_name(doc, a) or f"animation{a}"
     end = max(end, 0.0)  # a single key at 0: one instant, one sample
-    clip = Clip.from_channels(curves, name=name, fps=30.0, start=0.0, end=end, skeleton=skeleton, source=doc.source)
+    clip = Clip.from_channels(
+        curves, name=name, fps=30.0, start=0.0, end=end, skeleton=skeleton, source=doc.source, up="y"
+    )  # glTF is y up (its specification)
     clip.warnings.extend(warnings)
     clip.contents = [f"animation {i}: {n!r}, {counted(k, 'channel')}, {d:g} s" + (" (this one)" if i == a else "")
                      for i, (n, k, d) in enumerate(animation_list(doc))]  # fmt: skip

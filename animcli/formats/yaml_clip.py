@@ -62,7 +62,8 @@ def _comment(text: str) -> str:
 def dump(clip: Clip) -> str:
     """The YAML text of ``clip`` (format 1)."""
     out = [f"# written by animcli from {_comment(clip.source)}", "animcli: 1", f"name: {_name(clip.name)}",
-           f"fps: {_num(clip.fps)}", f"units: {_name(clip.units)}", f"start: {_num(clip.start)}",
+           f"fps: {_num(clip.fps)}", f"units: {_name(clip.units)}", *([f"up: {clip.up}"] if clip.up != "z" else []),
+           f"start: {_num(clip.start)}",
            f"end: {_num(clip.end)}", "channels:"]  # fmt: skip
     for name, ch in clip.channels.items():
         out += _channel(name, ch)

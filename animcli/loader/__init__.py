@@ -13,14 +13,14 @@ from typing import Any
 
 import yaml
 
-from ..clip import Clip
+from ..clip import UP_AXES, Clip
 from ..errors import ClipError, ClipWarning
 from . import nodes as N
 from .channels import ParsedChannel, RotationInfo, parse_channel
 
 CHANNEL_LEVEL_FIELDS = ("interp", "keys", "extrapolate", "type", "order", "shortest", "ease", "points", "timing")
 MAX_BYTES = 64 * 1024 * 1024  # a YAML or JSON clip's text (BVH and glTF files are read whole, however large)
-TOP_FIELDS = ("animcli", "name", "fps", "units", "start", "end", "channels", "skeleton", "render")
+TOP_FIELDS = ("animcli", "name", "fps", "units", "up", "start", "end", "channels", "skeleton", "render")
 
 
 def loads(text: str | bytes, source: str = "<clip>") -> Clip:
@@ -82,6 +82,7 @@ def _loads(raw: str | bytes, source: str) -> Clip:
         if fps <= 0:
             raise ctx.error(top["fps"], "fps", f"fps must be positive, found {fps:g}")
     units = N.choice(top["units"], ctx, "units", ("degrees", "radians"), "units") if "units" in top else "degrees"
+    up = N.choice(top["up"], ctx, "up", UP_AXES, "up axis") if "up" in top else "z"
     scale = 3.141592653589793 / 180.0 if units == "degrees" else 1.0
     if "channels" not in top:
         raise ctx.error(root, "", "missing 'channels'")
@@ -133,6 +134,7 @@ def _loads(raw: str | bytes, source: str) -> Clip:
         render=render,
         rotation_info={k: p.rotation for k, p in parsed.items() if p.rotation is not None},
         marks=marks,
+        up=up,
     )
     return clip
 

@@ -84,18 +84,30 @@ def orientation_skeleton(clip: Clip) -> Skeleton:
     return Skeleton(joints, 3)
 
 
-def pose_figure(clip: Clip, times: Array) -> PosedFigure:
-    """Stage 1: the clip's figure posed at ``times (F,)`` in world space."""
+Y_UP_TO_Z_UP = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])  # +90° about x: y up -> z up
+
+
+def pose_figure(clip: Clip, times: Array, up: str | None = None) -> PosedFigure:
+    """Stage 1: the clip's figure posed at ``times (F,)`` in world space, in the renderer's frame
+    (z up): a figure whose ``up`` (default the clip's) is y is turned +90° about x, as Blender
+    imports a glTF, so it stands on the ground grid."""
     skeleton = clip.skeleton or orientation_skeleton(clip)
     frames = len(times)
     samples = clip.sample(times, sorted(skeleton.channels_used()))
     poses = skeleton.poses(samples, frames, clip.angle_scale)
     origins = np.stack([p.origin() for p in poses])  # (J, F, 3)
-    figure = PosedFigure(times, skeleton.dim, origins=origins, joint_names=[j.name for j in skeleton.joints])
     shapes: list[WorldItem] = []
     for k, joint in enumerate(skeleton.joints):
         for shape in joint.shapes:
             shapes += _shape_items(k, joint, shape, poses[k], skeleton.dim)
+    paths = _path_items(clip, skeleton, poses, frames) if clip.render.get("paths", True) else []
+    if (up or clip.up) == "y" and skeleton.dim == 3:
+        origins = origins @ Y_UP_TO_Z_UP.T
+        for it in (*shapes, *paths):
+            it.points = it.points @ Y_UP_TO_Z_UP.T
+            if it.normal is not None:
+                it.normal = it.normal @ Y_UP_TO_Z_UP.T
+    figure = PosedFigure(times, skeleton.dim, origins=origins, joint_names=[j.name for j in skeleton.joints])
     all_points = np.concatenate([it.points.reshape(-1, 3) for it in shapes] + [origins.reshape(-1, 3)])
     if not np.all(np.isfinite(all_points)):
         bad = next(f for f in range(frames) if not np.all(np.isfinite(origins[:, f])) or
@@ -105,8 +117,7 @@ def pose_figure(clip: Clip, times: Array) -> PosedFigure:
     if skeleton.dim == 3:
         for seg in _ground_grid(all_points):
             figure.items.append(WorldItem("line", np.broadcast_to(seg, (frames, 2, 3)), GRID_COLOR, role="grid"))
-    if clip.render.get("paths", True):
-        figure.items += _path_items(clip, skeleton, poses, frames)
+    figure.items += paths
     figure.items += shapes
     for k, joint in enumerate(skeleton.joints):
         figure.items.append(WorldItem("dot", origins[k][:, None, :], darker(joint.color), joint=k))

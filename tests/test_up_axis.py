@@ -1,0 +1,76 @@
+"""Which way is up (issue 26, item 1): glTF and BVH are y up, animcli's own clips z up; a clip says
+``up: y`` or ``up: z``, the readers set it, ``import`` writes it, and every render stands the figure on
+the grid with its up drawn up (``render --up`` overrides)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from animcli import load, loads
+from animcli.cli.main import cli
+from animcli.formats.yaml_clip import dump
+from animcli.output.scene import Settings, build_scene
+
+CORPUS = Path(__file__).resolve().parent / "data" / "corpus"
+FIGURES = {  # file: (the head joint, the feet)
+    "bvh/bvhio_example.bvh": ("Head", ("LeftFoot", "RightFoot")),
+    "bvh/bvhpython_test_freebvh.bvh": ("mixamorig_Head", ("mixamorig_LeftFoot", "mixamorig_RightFoot")),
+    "bvh/bvhpython_test_mocapbank.bvh": ("Head", ("LeftAnkle", "RightAnkle")),
+    "gltf/RiggedFigure/RiggedFigure.gltf": ("neck_joint_2", ("leg_joint_L_5", "leg_joint_R_5")),
+    "gltf/RiggedSimple/RiggedSimple.gltf": ("Bone_001", ("Bone",)),
+    "gltf/SimpleSkin/SimpleSkin.gltf": ("node2", ("node1",)),
+}
+
+
+def _drawn(clip, up: str | None = None) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:  # type: ignore[no-untyped-def]
+    """Each joint's dot in a render: its pixel row in every frame (rows grow downwards), and its
+    place in the renderer's world (z up)."""
+    times = np.linspace(clip.start, clip.end, 7)
+    scene = build_scene(clip, times, Settings.from_clip(clip, up=up))
+    assert scene.world is not None
+    names = scene.world.joint_names
+    rows = {names[w.joint]: scene.items[i].points[:, 0, 1] for i, w in enumerate(scene.world.items)
+            if w.kind == "dot"}  # fmt: skip
+    return rows, dict(zip(names, scene.world.origins, strict=True))
+
+
+@pytest.mark.parametrize("path", list(FIGURES))
+def test_every_corpus_figure_stands_with_its_head_above_its_feet(path: str) -> None:
+    clip = load(CORPUS / path)
+    assert clip.up == "y"
+    head, feet = FIGURES[path]
+    rows, world = _drawn(clip)
+    every = np.stack(list(rows.values()))
+    height = every.max(axis=0) - every.min(axis=0)  # the figure's height on screen, per frame
+    for foot in feet:
+        # standing: the feet are well below the head (lying in the floor, seen from 30 degrees up,
+        # the head-to-feet line is foreshortened to a small part of the figure's height, or reversed)
+        # (the first frame: every take starts standing; mocapbank's performer crouches later)
+        assert rows[foot][0] - rows[head][0] > 0.5 * height[0], (path, rows[head], rows[foot], height)
+        # and in the renderer's world the body stands along its up (z): lying, the line is level
+        line = world[head][0] - world[foot][0]
+        assert line[2] > 0.8 * np.linalg.norm(line), (path, line)
+
+
+def test_a_clip_says_its_up_and_import_writes_it(tmp_path: Path) -> None:
+    take = load(CORPUS / "bvh" / "bvhpython_test_mocapbank.bvh")
+    text = dump(take)
+    assert "\nup: y\n" in text
+    assert loads(text).up == "y"
+    plain = loads("animcli: 1\nchannels:\n  x: {keys: [[0, 0], [1, 1]]}\n")
+    assert plain.up == "z" and "up:" not in dump(plain)
+    with pytest.raises(Exception, match="unknown up axis 'x'"):
+        loads("animcli: 1\nup: x\nchannels:\n  x: {keys: [[0, 0], [1, 1]]}\n")
+
+
+def test_render_up_overrides_the_clip(tmp_path: Path) -> None:
+    path = CORPUS / "bvh" / "bvhio_example.bvh"
+    for up in ("y", "z"):
+        result = CliRunner().invoke(cli, ["render", str(path), "-o", str(tmp_path / f"{up}.gif"), "--up", up,
+                                          "--end", "0.2"])  # fmt: skip
+        assert result.exit_code == 0, result.output
+    assert (tmp_path / "y.gif").read_bytes() != (tmp_path / "z.gif").read_bytes()
