@@ -262,9 +262,11 @@ def test_a_yaml_skeleton_exports_to_bvh_with_its_positions(example: str, tmp_pat
     x = clip.start + frames / clip.fps
     a, b = clip.joint_positions(x), back.joint_positions(frames / back.fps)
     size = max(float(np.max(np.abs(v))) for v in a.values()) + 1e-12
+    # BVH is y up: a z-up 3D clip is turned -90 degrees about x at its roots (issue 26); a 2D one lies in XY
+    turn = np.array([[1.0, 0, 0], [0, 0, 1.0], [0, -1.0, 0]]) if clip.skeleton.dim == 3 else np.eye(3)  # type: ignore[union-attr]
     for joint, pos in a.items():
-        padded = np.hstack((pos, np.zeros((len(pos), 3 - pos.shape[1]))))  # a 2D skeleton lies in the XY plane
-        np.testing.assert_allclose(b[joint], padded, atol=1e-9 * size, rtol=0, err_msg=joint)
+        padded = np.hstack((pos, np.zeros((len(pos), 3 - pos.shape[1]))))
+        np.testing.assert_allclose(b[joint], padded @ turn.T, atol=1e-9 * size, rtol=0, err_msg=joint)
 
 
 def test_a_joint_scale_other_than_one_is_refused(tmp_path) -> None:  # type: ignore[no-untyped-def]

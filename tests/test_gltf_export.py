@@ -41,7 +41,7 @@ def _origins(clip: Clip, x: np.ndarray) -> dict[str, np.ndarray]:
 @pytest.mark.parametrize("suffix", [".glb", ".gltf"])
 def test_exported_skeletons_play_the_clip_within_the_bounds(example: Path, suffix: str, tmp_path: Path) -> None:
     out = tmp_path / f"{example.stem}{suffix}"
-    _export(example, out)
+    _export(example, out, "--up", "keep")  # the channels as written (the turn to y up: below)
     original, back = read_clip(str(example)), read_clip(str(out))
     x = np.linspace(max(original.start, 0.0), original.end, 397)
     if original.skeleton is None:  # each rotation channel drives a node of its own name
@@ -80,7 +80,7 @@ def every_mode_clip() -> Clip:
 
 def test_exact_channels_are_written_as_glTF_plays_them(tmp_path: Path) -> None:
     clip = every_mode_clip()
-    data, report = write(clip, "x.glb")
+    data, report = write(clip, "x.glb", up="keep")
     assert all("exact" in line for line in report), report
     out = tmp_path / "exact.glb"
     out.write_bytes(data)
@@ -101,7 +101,7 @@ def test_baked_channels_keep_their_bound_and_are_reported(tmp_path: Path) -> Non
                                "spun": RotationChannel(t, np.array([[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0.0]]),
                                                        "squad")})  # fmt: skip
     for max_error, max_angle in ((1e-4, 0.01), (1e-2, 1.0)):
-        data, report = write(clip, "x.glb", max_error, max_angle)
+        data, report = write(clip, "x.glb", max_error, max_angle, up="keep")
         assert sum("baked" in line for line in report) == 2
         out = tmp_path / "baked.glb"
         out.write_bytes(data)
@@ -229,7 +229,7 @@ skeleton:
 @pytest.mark.parametrize("seed", [None, 1, 2, 3, 4, 5, 6])
 def test_a_bake_keeps_kinks_between_grid_times_and_reports_what_it_measured(seed: int | None) -> None:
     clip = loads(_kinked(None if seed is None else np.random.default_rng(seed)), "kink.yaml")
-    data, report = write(clip, "kink.glb", 1e-4, 0.01)
+    data, report = write(clip, "kink.glb", 1e-4, 0.01, up="keep")
     back = read_clip_bytes(data, "kink.glb")
     t = np.unique(np.concatenate([np.linspace(0, 2, 40001), clip.channels["p"].key_times]))
     source = clip.sample(t)["p"]
@@ -239,3 +239,51 @@ def test_a_bake_keeps_kinks_between_grid_times_and_reports_what_it_measured(seed
     stated = [float(line.rsplit("max error ", 1)[1]) for line in report if line.startswith("p: baked")]
     assert stated and max(stated) <= 1e-4
     assert worst <= max(stated) * 1.5 + 1e-6  # the report measured it, between the grid times too
+
+
+Z_TO_Y = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])  # -90 degrees about x (issue 26)
+
+
+@pytest.mark.parametrize("suffix", [".glb", ".bvh"])
+def test_a_z_up_clip_is_written_y_up_turned_at_its_roots(suffix: str, tmp_path: Path) -> None:
+    """glTF and BVH are y up: a z-up 3D clip is turned once at its roots, so it stands up in every
+    y-up tool (it lay on its side); --up keep writes its own axes."""
+    robot = ROOT / "examples" / "robot.yaml"
+    original = read_clip(str(robot))
+    assert original.up == "z"
+    x = np.linspace(0, original.end, 37)
+    ours = original.joint_positions(x)
+    size = max(float(np.max(np.abs(v))) for v in ours.values())
+    for up, turn in (("y", Z_TO_Y), ("keep", np.eye(3))):
+        out = tmp_path / f"robot-{up}{suffix}"
+        _export(robot, out, "--up", up)
+        back = read_clip(str(out))
+        assert back.up == "y"
+        theirs = back.joint_positions(x)
+        for name, p in ours.items():
+            np.testing.assert_allclose(theirs[name], p @ turn.T, atol=2e-4 * size, err_msg=f"{up} {name}")
+
+
+def test_a_y_up_file_is_exported_untouched(tmp_path: Path) -> None:
+    take = CORPUS.parent / "bvh" / "bvhio_example.bvh"
+    _export(take, tmp_path / "again.bvh", "--order", "keep")
+    a, b = read_clip(str(take)), read_clip(str(tmp_path / "again.bvh"))
+    x = np.linspace(0, a.end, 11)
+    for name, p in a.joint_positions(x).items():
+        np.testing.assert_allclose(b.joint_positions(x)[name], p, atol=1e-9)
+
+
+@needs_node
+def test_three_js_world_positions_of_an_exported_z_up_clip_are_animcli_s_turned(tmp_path: Path) -> None:
+    robot = ROOT / "examples" / "robot.yaml"
+    out = tmp_path / "robot.glb"
+    _export(robot, out)
+    clip = read_clip(str(robot))
+    x = np.linspace(0, clip.end, 23)
+    played = json.loads(subprocess.run([NODE, str(JS / "play.mjs"), str(out), ",".join(map(repr, x.tolist()))],
+                                       check=True, capture_output=True, text=True, cwd=ROOT).stdout)  # type: ignore[list-item]  # fmt: skip
+    ours = clip.joint_positions(x)
+    size = max(float(np.max(np.abs(v))) for v in ours.values())
+    for name, p in ours.items():
+        theirs = np.array(played[name]["world"])
+        np.testing.assert_allclose(theirs, p @ Z_TO_Y.T, atol=2e-4 * size, err_msg=name)  # baked within bounds

@@ -285,11 +285,13 @@ def _diagnostic(item: object, level: str, code: str) -> dict[str, object]:
               help="BVH: the rotation channels' order (intrinsic), or keep each BVH joint's own.")  # fmt: skip
 @click.option("--fps", type=click.FloatRange(min=0, min_open=True), metavar="FPS",
               help="BVH: frames per second (default: the clip's).")  # fmt: skip
+@click.option("--up", "up", type=click.Choice(["y", "keep"]), default="y", show_default=True,
+              help="y: glTF's and BVH's (a z-up clip is turned at its roots); keep: the clip's axes.")  # fmt: skip
 @animation_option
 @force_option
 @quiet_option
 @handles_errors
-def export(clip: str, output: str, max_error: float, max_angle: float, order: str, fps: float | None,
+def export(clip: str, output: str, max_error: float, max_angle: float, order: str, fps: float | None, up: str,
            animation: str | None) -> None:  # fmt: skip
     """Write a clip as a glTF 2.0 animation (skeleton as nodes) for Blender, three.js, Godot, ..., or as BVH.
 
@@ -313,9 +315,9 @@ def export(clip: str, output: str, max_error: float, max_angle: float, order: st
     if output.lower().endswith(".bvh"):
         from ..formats.bvh_export import write as write_bvh
 
-        data, report = write_bvh(loaded, order, fps).encode(), list[str]()
+        data, report = write_bvh(loaded, order, fps, up).encode(), list[str]()
     else:
-        data, report = write(loaded, output, max_error, max_angle)
+        data, report = write(loaded, output, max_error, max_angle, up)
     with atomic_file(output, "wb") as fh:
         fh.write(data)
     for line in report:

@@ -34,14 +34,18 @@ def _order_of(clip: Clip, j: Joint, order: str) -> str:
     return "ZXY"
 
 
-def write(clip: Clip, order: str = "ZXY", fps: float | None = None) -> str:
-    """The BVH text of ``clip``'s skeleton."""
+def write(clip: Clip, order: str = "ZXY", fps: float | None = None, up: str = "y") -> str:
+    """The BVH text of ``clip``'s skeleton. BVH is y up: a z-up 3D clip is turned -90° about x at
+    its roots (their OFFSET, positions and rotations), unless ``up="keep"``; a y-up clip is untouched."""
+    from .gltf_export import Z_UP_TO_Y_UP, Z_UP_TO_Y_UP_Q, needs_y_up
+
     sk = clip.skeleton
     if sk is None:
         raise ClipError("export to BVH needs a skeleton, and this clip has none", file=clip.source)
     if order != "keep" and (len(order) != 3 or set(order) != set("XYZ")):
         raise ClipError(f"--order is three axes of XYZ in upper case (intrinsic) or 'keep', found {order!r}",
                         file=clip.source)  # fmt: skip
+    turn = needs_y_up(clip, up)
     rate = fps or clip.fps
     count = int(np.floor((clip.end - clip.start) * rate + 1e-9)) + 1
     t = clip.start + np.arange(count) / rate
@@ -68,6 +72,9 @@ def write(clip: Clip, order: str = "ZXY", fps: float | None = None) -> str:
         animated = j.parent < 0 or bool(np.any(position != position[:1]))
         axes = _order_of(clip, j, order)
         q = rotation_quats(j.rotate, samples, count, scale)
+        if j.parent < 0 and turn:
+            position = position @ Z_UP_TO_Y_UP.T
+            q = rot.quat_multiply(Z_UP_TO_Y_UP_Q, q)
         angles = np.rad2deg(continuous_triples(rot.euler_from_quat(q, axes), False))
         lines.append(f"{pad}{'ROOT' if j.parent < 0 else 'JOINT'} {j.name}")
         lines.append(f"{pad}{{")

@@ -52,9 +52,25 @@ class Track:
     report: str
 
 
-def export(clip: Clip, max_error: float = 1e-4, max_angle: float = 0.01) -> tuple[dict[str, Any], bytes, list[str]]:
-    """The glTF JSON (without its buffer's uri), the binary buffer, and one report line per channel."""
+Z_UP_TO_Y_UP = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])  # -90° about x: z up -> y up
+Z_UP_TO_Y_UP_Q = np.array([np.sqrt(0.5), -np.sqrt(0.5), 0.0, 0.0])  # the same turn, w, x, y, z
+
+
+def needs_y_up(clip: Clip, up: str) -> bool:
+    """Whether writing ``clip`` to a y-up format (glTF, BVH) turns it at its roots: a 3D clip that is
+    z up, unless ``up`` is ``keep`` (a 2D skeleton lies in the XY plane, y already up)."""
+    dim = clip.skeleton.dim if clip.skeleton is not None else 3
+    return up != "keep" and clip.up == "z" and dim == 3
+
+
+def export(clip: Clip, max_error: float = 1e-4, max_angle: float = 0.01,
+           up: str = "y") -> tuple[dict[str, Any], bytes, list[str]]:  # fmt: skip
+    """The glTF JSON (without its buffer's uri), the binary buffer, and one report line per channel.
+    glTF is y up: a z-up 3D clip is turned -90° about x at its roots (each root node's translation
+    and rotation, static or keyed, premultiplied), unless ``up="keep"``; a y-up clip is untouched."""
     nodes, tracks, unused = _nodes_and_tracks(clip, max_error, max_angle)
+    if needs_y_up(clip, up):
+        _turn_roots(nodes, tracks)
     if not nodes or not tracks:
         what = f"no channel of it drives a node ({', '.join(unused)})" if unused else "no channel of it moves a node"
         raise ClipError(f"nothing to export: {what}; give the clip a skeleton bound to its channels, or rotation "
@@ -108,9 +124,35 @@ def export(clip: Clip, max_error: float = 1e-4, max_angle: float = 0.01) -> tupl
     return doc, bytes(blob), report
 
 
-def write(clip: Clip, path: str, max_error: float = 1e-4, max_angle: float = 0.01) -> tuple[bytes, list[str]]:
-    """The bytes of ``path`` (``.glb`` binary, else ``.gltf`` with the buffer as a data URI) and the report."""
-    doc, blob, report = export(clip, max_error, max_angle)
+def _turn_roots(nodes: list[dict[str, Any]], tracks: list[Track]) -> None:
+    """Premultiply every root node's translation and rotation by the z-up to y-up turn ``C``:
+    ``C·T·R·S = T'·R'·S`` with ``T' = C t`` and ``R' = C R`` (tangents alike, both being linear)."""
+    roots = {i for i, n in enumerate(nodes) if not n.get("_child")}
+    for i in roots:
+        node = nodes[i]
+        if "translation" in node:
+            node["translation"] = (Z_UP_TO_Y_UP @ np.asarray(node["translation"])).tolist()
+        r = np.asarray(node.get("rotation", [0.0, 0.0, 0.0, 1.0]))[[3, 0, 1, 2]]
+        node["rotation"] = rot.quat_multiply(Z_UP_TO_Y_UP_Q, r)[[1, 2, 3, 0]].tolist()
+    for k, tr in enumerate(tracks):
+        if tr.node not in roots or tr.path not in ("translation", "rotation"):
+            continue
+        if tr.path == "translation":
+            turn = lambda v: v @ Z_UP_TO_Y_UP.T  # noqa: E731
+        else:
+            turn = lambda v: rot.quat_multiply(Z_UP_TO_Y_UP_Q, v[:, [3, 0, 1, 2]])[:, [1, 2, 3, 0]]  # noqa: E731
+        tangents = None if tr.tangents is None else (turn(tr.tangents[0]), turn(tr.tangents[1]))
+        tracks[k] = Track(tr.node, tr.path, tr.interpolation, tr.times, turn(tr.values), tangents, tr.report)
+    for i in roots:  # a keyed rotation replaces the node's own: the static turn is in its keys
+        if any(tr.node == i and tr.path == "rotation" for tr in tracks):
+            nodes[i].pop("rotation", None)
+
+
+def write(clip: Clip, path: str, max_error: float = 1e-4, max_angle: float = 0.01,
+          up: str = "y") -> tuple[bytes, list[str]]:  # fmt: skip
+    """The bytes of ``path`` (``.glb`` binary, else ``.gltf`` with the buffer as a data URI) and the
+    report; ``up``: ``y`` (glTF's convention: a z-up clip turned at its roots) or ``keep``."""
+    doc, blob, report = export(clip, max_error, max_angle, up)
     try:
         json.dumps(doc, allow_nan=False)
     except ValueError:

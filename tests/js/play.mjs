@@ -1,8 +1,9 @@
 // Play the first animation of a glTF file with three.js (GLTFLoader + AnimationMixer, headless)
-// and print each node's position, quaternion (x, y, z, w) and scale at the given times as JSON.
+// and print each node's position, quaternion (x, y, z, w), scale and world position at the given
+// times as JSON.
 // Usage: node tests/js/play.mjs FILE.glb T1,T2,...
 import { readFileSync } from "node:fs";
-import { AnimationMixer, LoopOnce } from "three";
+import { AnimationMixer, LoopOnce, Vector3 } from "three";
 import { GLTFLoader } from "three/examples/jsm/loaders/GLTFLoader.js";
 
 const [path, timesText] = process.argv.slice(2);
@@ -22,13 +23,15 @@ new GLTFLoader().parse(
       if (o.name) nodes.push(o);
     });
     const out = {};
-    for (const o of nodes) out[o.name] = { position: [], quaternion: [], scale: [] };
+    for (const o of nodes) out[o.name] = { position: [], quaternion: [], scale: [], world: [] };
     for (const t of timesText.split(",").map(Number)) {
       mixer.setTime(t);
+      gltf.scene.updateMatrixWorld(true);
       for (const o of nodes) {
         out[o.name].position.push(o.position.toArray());
         out[o.name].quaternion.push(o.quaternion.toArray());
         out[o.name].scale.push(o.scale.toArray());
+        out[o.name].world.push(o.getWorldPosition(new Vector3()).toArray());
       }
     }
     console.log(JSON.stringify(out));
