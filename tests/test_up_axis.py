@@ -74,3 +74,23 @@ def test_render_up_overrides_the_clip(tmp_path: Path) -> None:
                                           "--end", "0.2"])  # fmt: skip
         assert result.exit_code == 0, result.output
     assert (tmp_path / "y.gif").read_bytes() != (tmp_path / "z.gif").read_bytes()
+
+
+def test_the_readme_picture_of_a_take_standing_is_what_render_draws(tmp_path: Path) -> None:
+    """docs/images/take-upright.png is render's first frame of the mocapbank take (ANIMCLI_DOC_IMAGES=1
+    rewrites it); its figure's pixels lie above the grid's."""
+    import os
+
+    import imageio.v3 as iio
+
+    picture = Path(__file__).resolve().parent.parent / "docs" / "images" / "take-upright.png"
+    result = CliRunner().invoke(cli, ["render", str(CORPUS / "bvh" / "bvhpython_test_mocapbank.bvh"), "-o", "-",
+                                      "--format", "png", "--size", "360x360"])  # fmt: skip
+    assert result.exit_code == 0
+    if os.environ.get("ANIMCLI_DOC_IMAGES"):
+        picture.write_bytes(result.stdout_bytes)
+    shown, drawn = iio.imread(picture), iio.imread(result.stdout_bytes)
+    assert shown.shape == drawn.shape and np.mean(np.any(shown != drawn, axis=-1)) < 0.02
+    blue = (drawn[..., 2] > 150) & (drawn[..., 0] < 120)  # the figure (#3366cc); the grid is grey
+    grey = (np.abs(drawn[..., 0].astype(int) - drawn[..., 2]) < 10) & (drawn[..., 0] < 230) & (drawn[..., 0] > 150)
+    assert np.median(np.nonzero(blue)[0]) < np.median(np.nonzero(grey)[0])  # the figure above its floor

@@ -344,7 +344,7 @@ def _reinterpolate(clip: Clip, mode: str) -> None:
 @click.option("-o", "--output", metavar="OUT.yaml", help="Write the clip here (atomically) instead of standard output.")
 @animation_option
 @click.option("--bvh-offsets", type=click.Choice(["replace", "add"]), default=None,
-              help="BVH position channels replace a joint's OFFSET (default, as Blender) or add to it.")  # fmt: skip
+              help="BVH position channels replace a joint's OFFSET (default) or add to it.")  # fmt: skip
 @click.option(
     "--interp",
     metavar="MODE",

@@ -4,7 +4,8 @@ HIERARCHY becomes a 3D skeleton: one joint per ROOT/JOINT, its OFFSET as the sta
 End Site drawn as a bone of its joint. Each joint's rotation channels, intrinsic in the order
 listed and in degrees, are the rotation channel ``<joint>_rotation`` (its keys keep the joint's
 Euler angles); its position channels are the vector channel ``<joint>_translation``, replacing
-the OFFSET component by component (Blender's and bvhio's reading; ``offsets="add"`` adds them).
+the OFFSET component by component (animcli's rule, and bvhio's reading; Blender sets the components
+without a channel to 0 instead; ``offsets="add"`` adds them).
 MOTION gives one key per frame at ``k · Frame Time``; a Frame Time within 1e-5 of ``1/N`` is
 taken as exactly ``1/N`` (fps ``N``). Joint names are sanitised as glTF node names are.
 """
