@@ -15,6 +15,7 @@ from .curves.rotation_modes import ROTATION_MODE_TABLE
 from .curves.scalar import ScalarChannel
 from .curves.scalar_modes import CUBIC_MODES, SCALAR_MODE_TABLE
 from .errors import ClipWarning, counted
+from .skeleton import turns
 
 SAMPLES_PER_SEGMENT = 64
 MAX_CHECK_SAMPLES = 1_000_000
@@ -46,6 +47,9 @@ def clip_warnings(clip: Clip) -> list[ClipWarning]:
     prefilter runs once for every group of Euler-keyed channels that share their key times, order
     and modes (a take's joints), so a channel that cannot come near lock costs no sampling."""
     out = list(clip.warnings)
+    unseen = _nothing_shown(clip)
+    if unseen is not None:
+        out.append(unseen)
     near = _near_lock_all(clip)
     for name, ch in clip.channels.items():
         if ch.kind == "rotation":
@@ -54,6 +58,26 @@ def clip_warnings(clip: Clip) -> list[ClipWarning]:
             out += _overshoot(clip, name)
         out += _silent_surprises(clip, name)
     return out
+
+
+def _nothing_shown(clip: Clip) -> ClipWarning | None:
+    """A warning when a render of the clip shows no motion: no joint's origin moves, and no joint
+    turns (a turn shows through its shapes, or through the axes render draws for a joint that has
+    none); the channels then drive only what is not drawn (scales of dots, morph weights), or
+    nothing."""
+    sk = clip.skeleton
+    if sk is None or not clip.channels:
+        return None
+    if any(turns(j) for j in sk.joints):
+        return None
+    t = np.linspace(clip.start, clip.end, 9)
+    if any(np.ptp(p, axis=0).max() > 0 for p in clip.joint_positions(t).values()):
+        return None
+    used = sk.channels_used()
+    unbound = [n for n in clip.channels if n not in used and n.split(".")[0] not in used]
+    hint = f"; {', '.join(unbound[:5])} drive{'s' if len(unbound) == 1 else ''} no joint" if unbound else ""
+    return ClipWarning(f"a render shows no motion: no joint moves or turns{hint} (meshes and morph weights are not "
+                       "drawn)", clip.source, where="skeleton", code="nothing-shown")  # fmt: skip
 
 
 def _singular(order: str) -> np.ndarray:

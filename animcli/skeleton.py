@@ -273,3 +273,14 @@ def _local(joint: Joint, samples: Mapping[str, Array], frames: int, angle_scale:
     r = _rotation(joint.rotate, samples, frames, angle_scale)
     rs = [[_mul(r[i][c], s[c]) for c in range(3)] for i in range(3)]
     return rs, t
+
+
+def shows_its_turn(joint: Joint) -> bool:
+    """Whether a joint draws something that turns with it (a shape that is not a disc at its origin)."""
+    return any(s.kind != "circle" or np.any(s.at != 0) for s in joint.shapes)
+
+
+def turns(joint: Joint) -> bool:
+    """Whether a joint's rotation is bound to channels (animated), not a constant."""
+    r = joint.rotate
+    return r.kind == "channel" or any(isinstance(v, str) for v in [*r.values, r.angle])

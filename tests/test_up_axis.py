@@ -94,3 +94,40 @@ def test_the_readme_picture_of_a_take_standing_is_what_render_draws(tmp_path: Pa
     blue = (drawn[..., 2] > 150) & (drawn[..., 0] < 120)  # the figure (#3366cc); the grid is grey
     grey = (np.abs(drawn[..., 0].astype(int) - drawn[..., 2]) < 10) & (drawn[..., 0] < 230) & (drawn[..., 0] > 150)
     assert np.median(np.nonzero(blue)[0]) < np.median(np.nonzero(grey)[0])  # the figure above its floor
+
+
+def _triads(clip, axes: bool | None = None):  # type: ignore[no-untyped-def]
+    times = np.linspace(clip.start, clip.end, 9)
+    scene = build_scene(clip, times, Settings.from_clip(clip, axes=axes))
+    assert scene.world is not None
+    colors = ("#d62728", "#2ca02c", "#1f77b4")
+    return [(w, scene.items[i]) for i, w in enumerate(scene.world.items) if w.kind == "line" and w.color in colors]
+
+
+def test_a_turn_with_nothing_drawn_shows_as_axes(tmp_path: Path) -> None:
+    """AnimatedCube's node turns and draws only a dot: render drew one still ring (issue 26, 2).
+    Its x/y/z axes are drawn by default, red, green and blue, and they turn."""
+    cube = load(CORPUS / "gltf" / "AnimatedCube" / "AnimatedCube.gltf")
+    triads = _triads(cube)
+    assert [w.color for w, _ in triads] == ["#d62728", "#2ca02c", "#1f77b4"]
+    tips = np.stack([item.points[:, 1] for _, item in triads])  # (3 axes, F frames, 2 pixels)
+    assert np.ptp(tips, axis=1).max() > 20  # the tips move on screen as the node turns
+    assert _triads(cube, axes=False) == []
+    figure = load(CORPUS / "gltf" / "RiggedFigure" / "RiggedFigure.gltf")
+    joints = figure.skeleton.joints  # type: ignore[union-attr]
+    parents = {j.parent for j in joints}
+    shown = {w.joint for w, _ in _triads(figure)}
+    assert shown and all(k not in parents for k in shown)  # bones show the others' turns: axes only on leaves
+    assert len(_triads(figure, axes=True)) == 3 * len(figure.skeleton.joints)  # type: ignore[union-attr]
+    result = CliRunner().invoke(cli, ["render", str(CORPUS / "gltf" / "AnimatedCube" / "AnimatedCube.gltf"), "-o",
+                                      str(tmp_path / "c.gif"), "--no-axes", "--end", "0.1"])  # fmt: skip
+    assert result.exit_code == 0, result.output
+
+
+def test_check_says_when_a_render_shows_no_motion() -> None:
+    from animcli.checks import clip_warnings
+
+    morph = clip_warnings(load(CORPUS / "gltf" / "SimpleMorph" / "SimpleMorph.gltf"))
+    assert [w.code for w in morph if w.code == "nothing-shown"] == ["nothing-shown"]
+    for moving in ("AnimatedCube/AnimatedCube.gltf", "BoxAnimated/BoxAnimated.gltf", "RiggedFigure/RiggedFigure.gltf"):
+        assert not [w for w in clip_warnings(load(CORPUS / "gltf" / moving)) if w.code == "nothing-shown"], moving

@@ -537,13 +537,16 @@ def plot(source: str, output: str, fmt: str | None, channels: str | None, rep: R
 @click.option("--no-joints", is_flag=True, help="Hide the joint dots.")
 @click.option("--up", type=click.Choice(["z", "y"]), default=None,
               help="The world axis drawn up (default: the clip's up: z, or y for glTF and BVH).")  # fmt: skip
+@click.option("--axes/--no-axes", default=None,
+              help="Draw each joint's x/y/z axes (red, green, blue); default: where a turn is unseen.")  # fmt: skip
 @animation_option
 @force_option
 @quiet_option
 @handles_errors
 def render(clip: str, output: str, fps: float | None, size: tuple[int, int] | None, start: float | None,
            end: float | None, camera: list[float] | None, max_frames: int, quality: int | None, fmt: str | None,
-           show_time: bool, no_joints: bool, up: str | None, animation: str | None) -> None:  # fmt: skip
+           show_time: bool, no_joints: bool, up: str | None, axes: bool | None,
+           animation: str | None) -> None:  # fmt: skip
     """Animate the clip's skeleton (or its rotation channels as boxes): a GIF, an MP4 or WebM video,
     an HTML player, a folder of PNG frames, or (-o -) a GIF or first-frame PNG on standard output.
 
@@ -572,7 +575,8 @@ def render(clip: str, output: str, fps: float | None, size: tuple[int, int] | No
             raise click.UsageError("rendering to standard output (-o -) needs --format gif or png (the first frame)")
         if quality is not None:
             raise click.BadParameter("applies to video files", param_hint="--quality")
-        _render_to_stdout(clip, fmt, fps, size, start, end, camera, max_frames, show_time, no_joints, animation, up)
+        _render_to_stdout(clip, fmt, fps, size, start, end, camera, max_frames, show_time, no_joints, animation, up,
+                          axes)  # fmt: skip
         return
     if fmt is not None:
         raise click.BadParameter("goes with -o - (a file's format follows its suffix)", param_hint="--format")
@@ -591,7 +595,7 @@ def render(clip: str, output: str, fps: float | None, size: tuple[int, int] | No
 
         check_frames_folder(output, [clip])  # before any work: never a folder of the user's files
     loaded, grid, rate, settings = _render_setup(clip, writer, fps, size, start, end, camera, max_frames, show_time,
-                                                 no_joints, animation, up=up)  # fmt: skip
+                                                 no_joints, animation, up=up, axes=axes)  # fmt: skip
     extra: dict[str, object] = {"quality": quality} if quality is not None else {}
     if "keys" in writer.options:
         times = np.unique(np.concatenate([c.key_times for c in loaded.channels.values()]))
@@ -602,8 +606,8 @@ def render(clip: str, output: str, fps: float | None, size: tuple[int, int] | No
 
 def _render_setup(clip: str, writer: Any, fps: float | None, size: tuple[int, int] | None, start: float | None,
                   end: float | None, camera: list[float] | None, max_frames: int, show_time: bool, no_joints: bool,
-                  animation: str | None, rate_note: bool = True,
-                  up: str | None = None) -> tuple[Clip, Any, float, Any]:  # fmt: skip
+                  animation: str | None, rate_note: bool = True, up: str | None = None,
+                  axes: bool | None = None) -> tuple[Clip, Any, float, Any]:  # fmt: skip
     """What every render needs: the clip, its frame grid, the rate ``writer`` plays (said once
     when it differs from the one asked, with ``rate_note``) and the look."""
     from ..output.posed import renderable
@@ -617,13 +621,15 @@ def _render_setup(clip: str, writer: Any, fps: float | None, size: tuple[int, in
     grid = TimeGrid.for_clip(loaded.start, loaded.end, rate, start=start, end=end, max_samples=max_frames,
                              noun="frames")  # fmt: skip
     settings = Settings.from_clip(loaded, size=size, camera=tuple(camera) if camera else None,
-                                  show_time=show_time or None, joints=False if no_joints else None, up=up)  # fmt: skip
+                                  show_time=show_time or None, joints=False if no_joints else None, up=up,
+                                  axes=axes)  # fmt: skip
     return loaded, grid, rate, settings
 
 
 def _render_to_stdout(clip: str, fmt: str, fps: float | None, size: tuple[int, int] | None, start: float | None,
                       end: float | None, camera: list[float] | None, max_frames: int, show_time: bool,
-                      no_joints: bool, animation: str | None, up: str | None = None) -> None:  # fmt: skip
+                      no_joints: bool, animation: str | None, up: str | None = None,
+                      axes: bool | None = None) -> None:  # fmt: skip
     """``render -o -``: a GIF, or a PNG of the first frame, written whole to standard output."""
     import io
     import os
@@ -637,7 +643,7 @@ def _render_to_stdout(clip: str, fmt: str, fps: float | None, size: tuple[int, i
     TimeGrid.check_flags(fps=fps, start=start, end=end)
     loaded, grid, rate, settings = _render_setup(clip, WRITERS["gif"], fps, size, start, end, camera, max_frames,
                                                  show_time, no_joints, animation, rate_note=fmt == "gif",
-                                                 up=up)  # fmt: skip
+                                                 up=up, axes=axes)  # fmt: skip
     if fmt == "png":
         scene = build_scene(loaded, grid.all(), settings)  # the view fitted to the whole motion, as for files
         buffer = io.BytesIO()

@@ -17,7 +17,7 @@ from numpy.typing import NDArray
 
 from ..clip import Clip
 from ..errors import ClipError
-from ..skeleton import Joint, Pose, Rotate, Shape, Skeleton
+from ..skeleton import Joint, Pose, Rotate, Shape, Skeleton, shows_its_turn, turns
 
 Array = NDArray[np.float64]
 
@@ -87,10 +87,16 @@ def orientation_skeleton(clip: Clip) -> Skeleton:
 Y_UP_TO_Z_UP = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])  # +90° about x: y up -> z up
 
 
-def pose_figure(clip: Clip, times: Array, up: str | None = None) -> PosedFigure:
+AXIS_COLORS = ("#d62728", "#2ca02c", "#1f77b4")  # a joint's x, y, z axes: red, green, blue
+AXIS_LENGTH = 0.12  # of the figure's extent
+
+
+def pose_figure(clip: Clip, times: Array, up: str | None = None, axes: bool | None = None) -> PosedFigure:
     """Stage 1: the clip's figure posed at ``times (F,)`` in world space, in the renderer's frame
     (z up): a figure whose ``up`` (default the clip's) is y is turned +90° about x, as Blender
-    imports a glTF, so it stands on the ground grid."""
+    imports a glTF, so it stands on the ground grid. ``axes`` draws each joint's frame as a small
+    x/y/z triad (red, green, blue); by default (``None``) only for a joint whose rotation is
+    animated and that draws nothing that would show it (a glTF node that holds a mesh)."""
     skeleton = clip.skeleton or orientation_skeleton(clip)
     frames = len(times)
     samples = clip.sample(times, sorted(skeleton.channels_used()))
@@ -100,6 +106,8 @@ def pose_figure(clip: Clip, times: Array, up: str | None = None) -> PosedFigure:
     for k, joint in enumerate(skeleton.joints):
         for shape in joint.shapes:
             shapes += _shape_items(k, joint, shape, poses[k], skeleton.dim)
+    if skeleton.dim == 3 and axes is not False:
+        shapes += _axis_items(skeleton, poses, origins, shapes, every=bool(axes))
     paths = _path_items(clip, skeleton, poses, frames) if clip.render.get("paths", True) else []
     if (up or clip.up) == "y" and skeleton.dim == 3:
         origins = origins @ Y_UP_TO_Z_UP.T
@@ -124,6 +132,25 @@ def pose_figure(clip: Clip, times: Array, up: str | None = None) -> PosedFigure:
         if joint.label:
             figure.items.append(WorldItem("text", origins[k][:, None, :], "", joint=k, text=joint.label, role="label"))
     return figure
+
+
+def _axis_items(skeleton: Skeleton, poses: list[Pose], origins: Array, shapes: list[WorldItem],
+                every: bool) -> list[WorldItem]:  # fmt: skip
+    """Each joint's x, y and z axes as three short lines (of every joint, or of those whose turn
+    would not be seen otherwise), ``AXIS_LENGTH`` of the figure's extent long."""
+    points = np.concatenate([it.points.reshape(-1, 3) for it in shapes] + [origins.reshape(-1, 3)])
+    extent = float(np.max(points.max(axis=0) - points.min(axis=0)))
+    discs = max((float(np.max(it.radius)) for it in shapes if it.radius is not None), default=0.0)
+    # a figure that is one node (a glTF mesh's) has no extent: its triad is sized by its disc
+    length = max(AXIS_LENGTH * extent, 5.0 * discs) or 1.0
+    items = []
+    for k, joint in enumerate(skeleton.joints):
+        if not every and (shows_its_turn(joint) or not turns(joint)):
+            continue
+        ends = poses[k].apply(np.vstack((np.zeros(3), np.eye(3) * length)))  # (F, 4, 3)
+        for a, color in enumerate(AXIS_COLORS):
+            items.append(WorldItem("line", ends[:, [0, a + 1]], color, k))
+    return items
 
 
 def _path_items(clip: Clip, skeleton: Skeleton, poses: list[Pose], frames: int) -> list[WorldItem]:

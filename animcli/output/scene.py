@@ -38,6 +38,7 @@ class Settings:
     show_time: bool = False  # --time: the current time over every frame
     joints: bool = True  # --no-joints hides the joint dots
     up: str | None = None  # --up: the world axis drawn up (default the clip's: z, or y for glTF and BVH)
+    axes: bool | None = None  # --axes / --no-axes: joints' x/y/z triads (default: where a turn is unseen)
 
     @classmethod
     def from_clip(cls, clip: Clip, **overrides: Any) -> Settings:
@@ -113,7 +114,7 @@ class Camera:
 
 def build_scene(clip: Clip, times: Array, settings: Settings) -> Scene:
     """Stages 1 and 2: the clip's figure posed at ``times`` and laid out in pixels."""
-    return layout(pose_figure(renderable(clip), times, settings.up), settings)
+    return layout(pose_figure(renderable(clip), times, settings.up, settings.axes), settings)
 
 
 def layout(figure: PosedFigure, settings: Settings) -> Scene:
