@@ -240,7 +240,7 @@ def _export_bvh(source, out, *flags: str) -> None:  # type: ignore[no-untyped-de
 @pytest.mark.parametrize("order", ["keep", "ZXY", "XYZ"])
 def test_import_export_import_gives_the_same_positions(name: str, order: str, tmp_path) -> None:  # type: ignore[no-untyped-def]
     out = tmp_path / "again.bvh"
-    _export_bvh(BVH / name, out, "--order", order)
+    _export_bvh(BVH / name, out, "--order", order, "--precision", "exact")
     a, b = _all_frames(load(BVH / name)), _all_frames(load(out))
     size = max(float(np.max(np.abs(v))) for v in a.values())
     for joint in a:
@@ -256,7 +256,7 @@ def test_import_export_import_gives_the_same_positions(name: str, order: str, tm
 def test_a_yaml_skeleton_exports_to_bvh_with_its_positions(example: str, tmp_path) -> None:  # type: ignore[no-untyped-def]
     src = CORPUS.parent.parent.parent / "examples" / f"{example}.yaml"
     out = tmp_path / f"{example}.bvh"
-    _export_bvh(src, out)
+    _export_bvh(src, out, "--precision", "exact")
     clip, back = load(src), load(out)
     frames = np.arange(round((clip.end - clip.start) * clip.fps) + 1)
     x = clip.start + frames / clip.fps
@@ -388,3 +388,26 @@ def test_a_one_frame_take_gives_one_sample_everywhere(tmp_path: Path) -> None:
     exported = runner.invoke(cli, ["export", str(path), "-o", str(tmp_path / "one.glb")])
     assert exported.exit_code == 0, exported.output
     assert runner.invoke(cli, ["interpolate", str(tmp_path / "one.glb")]).output.count("\n") == 2
+
+
+def test_bvh_export_writes_six_decimals_by_default(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    """19.999999999999996 is 20 (issue 26): at most 6 decimals, in their fewest digits; exact on request."""
+    src = CORPUS.parent.parent.parent / "examples" / "robot.yaml"
+    out = tmp_path / "robot.bvh"
+    _export_bvh(src, out)
+    numbers = [
+        w
+        for line in out.read_text().splitlines()[1:]
+        if not line.startswith("Frame Time")
+        for w in line.split()
+        if w.lstrip("-")[:1].isdigit()
+    ]  # fmt: skip  (the frame time stays exact: 1/30)
+    assert numbers and all(len(w.split(".")[1]) <= 6 for w in numbers if "." in w and "e" not in w)
+    assert "-0" not in numbers and not any(w.endswith(".0") for w in numbers)
+    assert "20" in out.read_text().split("MOTION")[1].split()
+    back, clip = load(out), load(src)
+    x = np.linspace(0, clip.end, 31)
+    size = max(float(np.max(np.abs(v))) for v in clip.joint_positions(x).values())
+    turn = np.array([[1.0, 0, 0], [0, 0, 1.0], [0, -1.0, 0]])
+    for name, p in clip.joint_positions(x).items():
+        np.testing.assert_allclose(back.joint_positions(x)[name], p @ turn.T, atol=1e-5 * size)

@@ -379,7 +379,7 @@ def test_import_writes_paths_back_and_export_bakes_them(tmp_path: Path) -> None:
     t = np.linspace(0, 5, 61)
     assert np.abs(a.joint_positions(t)["body"] - b.joint_positions(t)["body"]).max() <= 1e-12
     glb = tmp_path / "c.glb"
-    result = runner.invoke(cli, ["export", str(f), "-o", str(glb)])
+    result = runner.invoke(cli, ["export", str(f), "-o", str(glb), "--up", "keep"])  # the clip's own axes
     assert result.exit_code == 0, result.output
     assert np.abs(a.joint_positions(t)["body"] - load(str(glb)).joint_positions(t)["body"]).max() <= 2e-4
 

@@ -34,7 +34,15 @@ from .common import (
     warn,
     warn_all,
 )
-from .options import NumberList, channels_option, max_option, rotations_option, size_option, time_range_options
+from .options import (
+    Decimals,
+    NumberList,
+    channels_option,
+    max_option,
+    rotations_option,
+    size_option,
+    time_range_options,
+)
 
 SHORT_HELP = (  # each command's line in animcli --help, whole (click cuts longer ones with ...)
     "Sample channels to CSV, TSV or JSON tables.",
@@ -287,12 +295,14 @@ def _diagnostic(item: object, level: str, code: str) -> dict[str, object]:
               help="BVH: frames per second (default: the clip's).")  # fmt: skip
 @click.option("--up", "up", type=click.Choice(["y", "keep"]), default="y", show_default=True,
               help="y: glTF's and BVH's (a z-up clip is turned at its roots); keep: the clip's axes.")  # fmt: skip
+@click.option("--precision", type=Decimals(), default="6", show_default=True, metavar="DECIMALS|exact",
+              help="BVH: at most this many decimals a number, or exact (glTF stores binary floats).")  # fmt: skip
 @animation_option
 @force_option
 @quiet_option
 @handles_errors
 def export(clip: str, output: str, max_error: float, max_angle: float, order: str, fps: float | None, up: str,
-           animation: str | None) -> None:  # fmt: skip
+           precision: int | None, animation: str | None) -> None:  # fmt: skip
     """Write a clip as a glTF 2.0 animation (skeleton as nodes) for Blender, three.js, Godot, ..., or as BVH.
 
     \b
@@ -315,7 +325,7 @@ def export(clip: str, output: str, max_error: float, max_angle: float, order: st
     if output.lower().endswith(".bvh"):
         from ..formats.bvh_export import write as write_bvh
 
-        data, report = write_bvh(loaded, order, fps, up).encode(), list[str]()
+        data, report = write_bvh(loaded, order, fps, up, precision).encode(), list[str]()
     else:
         data, report = write(loaded, output, max_error, max_angle, up)
     with atomic_file(output, "wb") as fh:

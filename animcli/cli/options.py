@@ -31,6 +31,26 @@ class PixelSize(click.ParamType):
         return w, h
 
 
+class Decimals(click.ParamType):
+    """A count of decimals (0 to 17), or ``exact`` for the shortest text that reads back exactly."""
+
+    name = "DECIMALS|exact"
+
+    def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> int | None:
+        """The count, ``None`` for ``exact``, or a usage error."""
+        if value is None or isinstance(value, int):
+            return value
+        if str(value).lower() == "exact":
+            return None
+        try:
+            count = int(value)
+        except ValueError:
+            self.fail(f"expected a count of decimals (0 to 17) or 'exact', found {value!r}", param, ctx)
+        if not 0 <= count <= 17:
+            self.fail(f"expected 0 to 17 decimals, found {count}", param, ctx)
+        return count
+
+
 class RotationRepresentation(click.ParamType):
     """A rotation form as ``--rotations`` and ``convert`` name it (``euler:ZXY``, ``quat``, ...)."""
 

@@ -34,9 +34,11 @@ def _order_of(clip: Clip, j: Joint, order: str) -> str:
     return "ZXY"
 
 
-def write(clip: Clip, order: str = "ZXY", fps: float | None = None, up: str = "y") -> str:
-    """The BVH text of ``clip``'s skeleton. BVH is y up: a z-up 3D clip is turned -90° about x at
-    its roots (their OFFSET, positions and rotations), unless ``up="keep"``; a y-up clip is untouched."""
+def write(clip: Clip, order: str = "ZXY", fps: float | None = None, up: str = "y", precision: int | None = 6) -> str:
+    """The BVH text of ``clip``'s skeleton, every number with at most ``precision`` decimals (the
+    fewest that give the value rounded so: ``20``, not ``19.999999999999996``; ``None``: the
+    shortest exact round trip). BVH is y up: a z-up 3D clip is turned -90° about x at its roots
+    (their OFFSET, positions and rotations), unless ``up="keep"``; a y-up clip is untouched."""
     from .gltf_export import Z_UP_TO_Y_UP, Z_UP_TO_Y_UP_Q, needs_y_up
 
     sk = clip.skeleton
@@ -46,6 +48,10 @@ def write(clip: Clip, order: str = "ZXY", fps: float | None = None, up: str = "y
         raise ClipError(f"--order is three axes of XYZ in upper case (intrinsic) or 'keep', found {order!r}",
                         file=clip.source)  # fmt: skip
     turn = needs_y_up(clip, up)
+
+    def text(values: Array) -> list[str]:
+        return _texts(values[None, :], precision)[0]
+
     rate = fps or clip.fps
     count = int(np.floor((clip.end - clip.start) * rate + 1e-9)) + 1
     t = clip.start + np.arange(count) / rate
@@ -78,7 +84,7 @@ def write(clip: Clip, order: str = "ZXY", fps: float | None = None, up: str = "y
         angles = np.rad2deg(continuous_triples(rot.euler_from_quat(q, axes), False))
         lines.append(f"{pad}{'ROOT' if j.parent < 0 else 'JOINT'} {j.name}")
         lines.append(f"{pad}{{")
-        lines.append(f"{pad}\tOFFSET " + " ".join(repr(float(v)) for v in position[0]))
+        lines.append(f"{pad}\tOFFSET " + " ".join(text(position[0])))
         names = [f"{a}position" for a in "XYZ"] if animated else []
         names += [f"{a}rotation" for a in axes]
         lines.append(f"{pad}\tCHANNELS {len(names)} " + " ".join(names))
@@ -87,7 +93,7 @@ def write(clip: Clip, order: str = "ZXY", fps: float | None = None, up: str = "y
         columns.extend(angles.T)
         if not children.get(i):
             tip = next((s.points[-1] for s in j.shapes if s.kind == "polyline" and len(s.points)), np.zeros(3))
-            end = " ".join(repr(float(v)) for v in tip)
+            end = " ".join(text(np.asarray(tip, dtype=np.float64)))
             lines.extend([f"{pad}\tEnd Site", f"{pad}\t{{", f"{pad}\t\tOFFSET {end}", f"{pad}\t}}"])
 
     # depth first, with a stack of its own (a chain of 10⁴ joints is deeper than Python's recursion)
@@ -106,5 +112,17 @@ def write(clip: Clip, order: str = "ZXY", fps: float | None = None, up: str = "y
         raise ClipError(f"cannot export: frame {frame} holds a value that is not finite (column {column + 1}), "
                         "which BVH cannot hold", file=clip.source)  # fmt: skip
     lines += ["MOTION", f"Frames: {count}", f"Frame Time: {1.0 / rate!r}"]
-    lines += [" ".join(map(repr, row)) for row in table.tolist()]
+    lines += [" ".join(row) for row in _texts(table, precision)]
     return "\n".join(lines) + "\n"
+
+
+def _texts(values: Array, precision: int | None) -> list[list[str]]:
+    """Rows of numbers as text: rounded to ``precision`` decimals, each written in the fewest
+    digits that give that rounded value (``20`` for ``19.999999999999996``; no ``-0``)."""
+    rounded = values if precision is None else np.round(values, precision)
+    rounded = rounded + 0.0  # no negative zero
+    out = []
+    for row in rounded.tolist():
+        words = [repr(v) for v in row]
+        out.append([w[:-2] if w.endswith(".0") else w for w in words])
+    return out
