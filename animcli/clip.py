@@ -75,6 +75,8 @@ class Clip:
     ``contents`` lists what else the source file holds (a glTF file's animations); ``marks``
     maps a channel's name to its line and column in the source. ``up`` is the world axis that
     points up, ``"z"`` (animcli's own clips by default) or ``"y"`` (glTF and BVH files).
+    ``origins`` names where the source itself came from, as its header says (a clip that
+    ``import`` wrote through a pipe: the file it was imported from).
     """
 
     def __init__(
@@ -93,7 +95,9 @@ class Clip:
         contents: list[str] | None = None,
         marks: Mapping[str, tuple[int, int]] | None = None,
         up: str = "z",
+        origins: list[str] | None = None,
     ) -> None:
+        self.origins: list[str] = [] if origins is None else origins  # where the source itself came from
         if up not in UP_AXES:
             raise ValueError(f"up is one of {', '.join(UP_AXES)}, not {up!r}")
         self.up = up

@@ -65,3 +65,16 @@ def test_a_gltf_animation_name_with_a_newline_injects_nothing() -> None:
     t = np.linspace(0, clip.end, 9)
     for name, values in clip.sample(t).items():
         assert np.allclose(values, back.sample(t)[name])
+
+
+def test_a_piped_clip_names_the_file_it_came_from(tmp_path: Path) -> None:
+    """import take.bvh | reduce - wrote 'from <stdin>'; the header names every source it came from."""
+    import subprocess
+    import sys
+
+    take = ROOT / "tests" / "data" / "corpus" / "bvh" / "bvhio_example.bvh"
+    animcli = f"{sys.executable} -m animcli"
+    done = subprocess.run(f"{animcli} import {take} | {animcli} reduce - -q | {animcli} reduce - -q", shell=True,
+                          capture_output=True, text=True, timeout=300, check=True)  # fmt: skip
+    assert done.stdout.splitlines()[0] == f"# written by animcli from <stdin>, which came from {take}"
+    assert loads(done.stdout).origins == ["<stdin>", str(take)]

@@ -61,7 +61,8 @@ def _comment(text: str) -> str:
 
 def dump(clip: Clip) -> str:
     """The YAML text of ``clip`` (format 1)."""
-    out = [f"# written by animcli from {_comment(clip.source)}", "animcli: 1", f"name: {_name(clip.name)}",
+    sources = [_comment(clip.source), *(o for o in clip.origins if o != clip.source)]
+    out = ["# written by animcli from " + ", which came from ".join(sources), "animcli: 1", f"name: {_name(clip.name)}",
            f"fps: {_num(clip.fps)}", f"units: {_name(clip.units)}", *([f"up: {clip.up}"] if clip.up != "z" else []),
            f"start: {_num(clip.start)}",
            f"end: {_num(clip.end)}", "channels:"]  # fmt: skip

@@ -56,6 +56,19 @@ def _decode(text: str | bytes, source: str) -> str:
         raise ClipError("not UTF-8 text", file=source, line=line, col=col) from None
 
 
+HEADER = "# written by animcli from "
+CAME_FROM = ", which came from "
+
+
+def written_from(text: str) -> list[str]:
+    """The sources a clip's first line says it was written from (``# written by animcli from A,
+    which came from B``), or ``[]``."""
+    if not text.startswith(HEADER):
+        return []
+    line = text[len(HEADER) :].split("\n", 1)[0].rstrip("\r")
+    return [part for part in line.split(CAME_FROM) if part]
+
+
 def _loads(raw: str | bytes, source: str) -> Clip:
     text = _decode(raw, source)
     if "\x00" in text:
@@ -135,6 +148,7 @@ def _loads(raw: str | bytes, source: str) -> Clip:
         rotation_info={k: p.rotation for k, p in parsed.items() if p.rotation is not None},
         marks=marks,
         up=up,
+        origins=written_from(text),
     )
     return clip
 

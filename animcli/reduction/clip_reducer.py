@@ -115,7 +115,8 @@ def reduce_clip(
         reports.append(ChannelReport(name, len(ch.curve.times), len(curve.times), _mode_name(curve.modes),
                                      float(np.rad2deg(error)) if rotation else error, at, rotation))  # fmt: skip
     reduced = Clip(out, name=clip.name, fps=clip.fps, units=clip.units, start=clip.start, end=clip.end,
-                   source=clip.source, skeleton=clip.skeleton, render=dict(clip.render), up=clip.up)  # fmt: skip
+                   source=clip.source, skeleton=clip.skeleton, render=dict(clip.render), up=clip.up,
+                   origins=list(clip.origins))  # fmt: skip
     return reduced, reports
 
 
