@@ -218,3 +218,26 @@ def test_a_take_keyed_on_every_frame_plots_in_seconds_with_its_keys_drawn(tmp_pa
     draw(data, str(tmp_path / "long.png"), (1000, 400))  # benchmarks/hostile_checks.py times it
     assert 1 <= len(points) <= 8  # a line of markers per mode and component
     assert sum(points) == 4 * frames  # every key drawn
+
+
+def test_a_y_up_route_is_drawn_with_its_y_vertical():
+    """plot's route panel measures from the clip's up, as render does (issue 26)."""
+    from animcli.output.plot import PlotResult, _draw_route
+    from animcli.output.plot_data import Route
+
+    class Recorder:
+        def __init__(self):  # type: ignore[no-untyped-def]
+            self.lines, self.labels = [], {}
+
+        def plot(self, *args, **kwargs):  # type: ignore[no-untyped-def]
+            self.lines.append(args[:3])
+
+        def __getattr__(self, name):  # type: ignore[no-untyped-def]
+            return lambda *a, **k: self.labels.__setitem__(name, a[0] if a else None)
+
+    rising = np.array([[0.0, 0.0, 0.0], [1.0, 2.0, 0.5], [2.0, 4.0, 1.0]])
+    for up, vertical, label in (("y", rising[:, 1], "y (up)"), ("z", rising[:, 2], "z (up)")):
+        ax = Recorder()
+        _draw_route(ax, Route("cam", rising, rising, rising, 3, up), PlotResult((10, 10)))
+        np.testing.assert_array_equal(ax.lines[0][2], vertical)
+        assert ax.labels["set_zlabel"] == label

@@ -133,11 +133,15 @@ def _draw(fig, data: PlotData, width: int, height: int) -> PlotResult:  # type: 
 def _draw_route(ax, route, result: PlotResult) -> None:  # type: ignore[no-untyped-def]
     """A path's route: the curve, its points (squares) and the traveller at equal time steps (dots)."""
     c, p, k = route.curve, route.points, route.ticks
+    labels = ("x", "y", "z (up)")
+    if route.dim == 3 and route.up == "y":  # the clip's y drawn vertical, as render draws it: (x, -z, y)
+        c, p, k = (np.stack((a[:, 0], -a[:, 2], a[:, 1]), axis=1) for a in (c, p, k))
+        labels = ("x", "-z", "y (up)")
     if route.dim == 3:
         ax.plot(c[:, 0], c[:, 1], c[:, 2], color=PALETTE[0], lw=1.8, label=route.label)
         ax.scatter(p[:, 0], p[:, 1], p[:, 2], marker="s", color="black", s=18, depthshade=False, label="points")
         ax.scatter(k[:, 0], k[:, 1], k[:, 2], color=PALETTE[1], s=10, depthshade=False, label="equal time steps")
-        ax.set_zlabel("z")
+        ax.set_zlabel(labels[2])
         ax.set_box_aspect((1, 1, 1))
     else:
         ax.plot(c[:, 0], c[:, 1], color=PALETTE[0], lw=1.8, label=route.label)
@@ -146,8 +150,8 @@ def _draw_route(ax, route, result: PlotResult) -> None:  # type: ignore[no-untyp
         ax.set_aspect("equal", adjustable="datalim")
         ax.grid(True, alpha=0.25)
     ax.set_title(f"{route.label}: route", fontsize=10)
-    ax.set_xlabel("x")
-    ax.set_ylabel("y")
+    ax.set_xlabel(labels[0])
+    ax.set_ylabel(labels[1] if route.dim == 3 else "y")
     ax.legend(loc="upper left", fontsize=7, frameon=False)
     result.curves[f"route {route.label}"] = Drawn(np.arange(len(c), dtype=float), c, PALETTE[0], np.empty((0, 2)))
 

@@ -76,6 +76,7 @@ class Route:
     points: Array
     ticks: Array
     dim: int
+    up: str = "z"  # the clip's up axis: a 3D route is drawn with it vertical
 
 
 @dataclass
@@ -180,7 +181,7 @@ def _route(clip: Clip, name: str) -> Route:
     curve = path.at_distance(np.linspace(0.0, path.length, 400))[:, : path.dim]
     first, last = float(path.times[0]), float(path.times[-1])
     ticks = path.sample(np.linspace(first, last if last > first else first + 1, TICKS))
-    return Route(name, curve, path.points, ticks, path.dim)
+    return Route(name, curve, path.points, ticks, path.dim, clip.up)
 
 
 def _path_panels(clip: Clip, name: str, t: Array) -> list[Panel]:
