@@ -287,3 +287,69 @@ def test_three_js_world_positions_of_an_exported_z_up_clip_are_animcli_s_turned(
     for name, p in ours.items():
         theirs = np.array(played[name]["world"])
         np.testing.assert_allclose(theirs, p @ Z_TO_Y.T, atol=2e-4 * size, err_msg=name)  # baked within bounds
+
+
+SHAPES = """animcli: 1
+fps: 10
+channels:
+  turn: {type: rotation, interp: slerp, keys: [{t: 0, euler: [0, 0, 0]}, {t: 1, euler: [60, 20, 10]}]}
+  slide: {type: vector, keys: [[0, [0, 0, 0]], [1, [1, 0.5, 0]]]}
+  bend: {keys: [[0, 0], [1, 45]]}
+skeleton:
+  base:
+    translate: slide
+    rotate: turn
+    draw: [{box: [1, 0.5, 0.3], faces: distinct}, {circle: 0.2, at: [0, 0, 1]}]
+    children:
+      arm:
+        translate: [0, 0, 1]
+        rotate: {axis: [1, 0, 0], angle: bend}
+        draw: [[0, 0, 0], [0, 1, 0], [0.2, 1, 0.3]]
+        color: "#2ca02c"
+        children:
+          tip: {translate: [0, 1, 0], draw: [{line: [[0, 0, 0], [0, 0, 0.5]]}, {box: [0.2, 0.2, 0.2], fill: "#ffcc00"}]}
+"""
+
+
+def _drawn_world(clip: Clip, x: np.ndarray) -> dict[str, np.ndarray]:
+    """Each joint's mesh vertices where animcli poses them ``(F, V, 3)``, in the clip's world."""
+    from animcli.formats.gltf_meshes import shape_primitives
+
+    poses = clip.skeleton.poses(clip.sample(x), len(x), clip.angle_scale)  # type: ignore[union-attr]
+    out = {}
+    for joint, pose in zip(clip.skeleton.joints, poses, strict=True):  # type: ignore[union-attr]
+        local = [p for _, p, _, _, _ in shape_primitives(joint, 3)]
+        if local:
+            out[joint.name] = pose.apply(np.concatenate(local))
+    return out
+
+
+def test_draw_shapes_become_meshes_the_validator_passes(tmp_path: Path) -> None:
+    """export wrote bare nodes: a viewer showed an empty scene (issue 26, item 3)."""
+    clip = loads(SHAPES, "shapes.yaml")
+    data, _ = write(clip, "shapes.glb")
+    doc = json.loads(data[20 : 20 + int.from_bytes(data[12:16], "little")])
+    assert {n["name"] for n in doc["nodes"] if "mesh" in n} == {"base", "arm", "tip"}
+    modes = sorted({p["mode"] for m in doc["meshes"] for p in m["primitives"]})
+    assert modes == [1, 3, 4]  # lines, a line strip, triangles
+    assert len(doc["materials"]) >= 4
+    bare, _ = write(clip, "shapes.glb", meshes=False)
+    assert b'"meshes"' not in bare
+    if HAVE_JS:
+        (tmp_path / "shapes.glb").write_bytes(data)
+        _validate(tmp_path / "shapes.glb")
+
+
+@needs_node
+def test_three_js_draws_the_meshes_where_animcli_draws_them(tmp_path: Path) -> None:
+    clip = loads(SHAPES, "shapes.yaml")
+    out = tmp_path / "shapes.glb"
+    out.write_bytes(write(clip, "shapes.glb")[0])  # exact channels only: linear, slerp (and a bound angle)
+    x = np.linspace(0, 1, 5)
+    played = json.loads(subprocess.run([NODE, str(JS / "play.mjs"), str(out), ",".join(map(repr, x.tolist()))],
+                                       check=True, capture_output=True, text=True, cwd=ROOT).stdout)  # type: ignore[list-item]  # fmt: skip
+    ours = _drawn_world(clip, x)
+    size = max(float(np.max(np.abs(v))) for v in ours.values())
+    for name, vertices in ours.items():
+        theirs = np.array(played[name]["vertices"])
+        np.testing.assert_allclose(theirs, vertices @ Z_TO_Y.T, atol=1e-6 * size, err_msg=name)  # float32

@@ -297,12 +297,13 @@ def _diagnostic(item: object, level: str, code: str) -> dict[str, object]:
               help="y: glTF's and BVH's (a z-up clip is turned at its roots); keep: the clip's axes.")  # fmt: skip
 @click.option("--precision", type=Decimals(), default="6", show_default=True, metavar="DECIMALS|exact",
               help="BVH: at most this many decimals a number, or exact (glTF stores binary floats).")  # fmt: skip
+@click.option("--no-meshes", is_flag=True, help="glTF: bare nodes, without the draw shapes as meshes.")
 @animation_option
 @force_option
 @quiet_option
 @handles_errors
 def export(clip: str, output: str, max_error: float, max_angle: float, order: str, fps: float | None, up: str,
-           precision: int | None, animation: str | None) -> None:  # fmt: skip
+           precision: int | None, no_meshes: bool, animation: str | None) -> None:  # fmt: skip
     """Write a clip as a glTF 2.0 animation (skeleton as nodes) for Blender, three.js, Godot, ..., or as BVH.
 
     \b
@@ -327,7 +328,7 @@ def export(clip: str, output: str, max_error: float, max_angle: float, order: st
 
         data, report = write_bvh(loaded, order, fps, up, precision).encode(), list[str]()
     else:
-        data, report = write(loaded, output, max_error, max_angle, up)
+        data, report = write(loaded, output, max_error, max_angle, up, not no_meshes)
     with atomic_file(output, "wb") as fh:
         fh.write(data)
     for line in report:

@@ -63,9 +63,11 @@ def needs_y_up(clip: Clip, up: str) -> bool:
     return up != "keep" and clip.up == "z" and dim == 3
 
 
-def export(clip: Clip, max_error: float = 1e-4, max_angle: float = 0.01,
-           up: str = "y") -> tuple[dict[str, Any], bytes, list[str]]:  # fmt: skip
+def export(clip: Clip, max_error: float = 1e-4, max_angle: float = 0.01, up: str = "y",
+           meshes: bool = True) -> tuple[dict[str, Any], bytes, list[str]]:  # fmt: skip
     """The glTF JSON (without its buffer's uri), the binary buffer, and one report line per channel.
+    With ``meshes``, the skeleton's ``draw:`` shapes are meshes on their joints' nodes
+    (:mod:`.gltf_meshes`), so a viewer shows the figure.
     glTF is y up: a z-up 3D clip is turned -90° about x at its roots (each root node's translation
     and rotation, static or keyed, premultiplied), unless ``up="keep"``; a y-up clip is untouched."""
     nodes, tracks, unused = _nodes_and_tracks(clip, max_error, max_angle)
@@ -84,11 +86,13 @@ def export(clip: Clip, max_error: float = 1e-4, max_angle: float = 0.01,
     views: list[dict[str, Any]] = []
     accessors: list[dict[str, Any]] = []
 
-    def add(array: Array, kind: str, bounds: bool = False) -> int:
+    def add(array: Array, kind: str, bounds: bool = False, target: int | None = None) -> int:
         data = np.ascontiguousarray(array, dtype="<f4")
         while len(blob) % 4:
             blob.append(0)
         views.append({"buffer": 0, "byteOffset": len(blob), "byteLength": data.nbytes})
+        if target is not None:
+            views[-1]["target"] = target
         blob.extend(data.tobytes())
         acc: dict[str, Any] = {"bufferView": len(views) - 1, "componentType": 5126, "count": len(data), "type": kind}
         if bounds:
@@ -118,6 +122,11 @@ def export(clip: Clip, max_error: float = 1e-4, max_angle: float = 0.01,
         "bufferViews": views,
         "accessors": accessors,
     }
+    if meshes:
+        from .gltf_meshes import add_meshes
+
+        add_meshes(doc, clip, add)
+    doc["buffers"][0]["byteLength"] = len(blob)
     report = [tr.report for tr in tracks]
     if unused:
         report.append(f"warning: not exported, no node to drive: {', '.join(unused)}")
@@ -148,11 +157,12 @@ def _turn_roots(nodes: list[dict[str, Any]], tracks: list[Track]) -> None:
             nodes[i].pop("rotation", None)
 
 
-def write(clip: Clip, path: str, max_error: float = 1e-4, max_angle: float = 0.01,
-          up: str = "y") -> tuple[bytes, list[str]]:  # fmt: skip
+def write(clip: Clip, path: str, max_error: float = 1e-4, max_angle: float = 0.01, up: str = "y",
+          meshes: bool = True) -> tuple[bytes, list[str]]:  # fmt: skip
     """The bytes of ``path`` (``.glb`` binary, else ``.gltf`` with the buffer as a data URI) and the
-    report; ``up``: ``y`` (glTF's convention: a z-up clip turned at its roots) or ``keep``."""
-    doc, blob, report = export(clip, max_error, max_angle, up)
+    report; ``up``: ``y`` (glTF's convention: a z-up clip turned at its roots) or ``keep``;
+    ``meshes``: the draw shapes as meshes (``False``: bare nodes)."""
+    doc, blob, report = export(clip, max_error, max_angle, up, meshes)
     try:
         json.dumps(doc, allow_nan=False)
     except ValueError:

@@ -23,7 +23,10 @@ new GLTFLoader().parse(
       if (o.name) nodes.push(o);
     });
     const out = {};
-    for (const o of nodes) out[o.name] = { position: [], quaternion: [], scale: [], world: [] };
+    for (const o of nodes) out[o.name] = { position: [], quaternion: [], scale: [], world: [], vertices: [] };
+    // the drawn geometry: a node's primitives are it (one) or its children that are no node (several)
+    const nodeNames = new Set((gltf.parser.json.nodes || []).map((n) => n.name));
+    const drawn = (o) => (o.geometry ? [o] : o.children.filter((c) => c.geometry && !nodeNames.has(c.name)));
     for (const t of timesText.split(",").map(Number)) {
       mixer.setTime(t);
       gltf.scene.updateMatrixWorld(true);
@@ -32,6 +35,12 @@ new GLTFLoader().parse(
         out[o.name].quaternion.push(o.quaternion.toArray());
         out[o.name].scale.push(o.scale.toArray());
         out[o.name].world.push(o.getWorldPosition(new Vector3()).toArray());
+        const vertices = [];
+        for (const g of drawn(o)) {
+          const p = g.geometry.attributes.position;
+          for (let i = 0; i < p.count; i++) vertices.push(new Vector3().fromBufferAttribute(p, i).applyMatrix4(g.matrixWorld).toArray());
+        }
+        out[o.name].vertices.push(vertices);
       }
     }
     console.log(JSON.stringify(out));
