@@ -85,8 +85,8 @@ def report(folder: str, speed: bool = True) -> Iterator[str]:
     for title, path in DATA:
         source = read_clip(str(path))
         frames = frame_times(source.start, source.end, source.fps)
-        _, lin_rep = reduce_clip(source, interp="linear")
-        _, cub_rep = reduce_clip(source, interp="hermite")
+        _, lin_rep = reduce_clip(source, 1e-3, interp="linear")
+        _, cub_rep = reduce_clip(source, 1e-3, interp="hermite")
         ladder = _gltf_transform_ladder(path, source, frames, folder) if have_peer else []
         yield ""
         yield f"reduce: {title}, default bounds (1e-3 value units, 0.1 degrees)"

@@ -258,7 +258,7 @@ def test_step_runs_and_smooth_runs_join_at_their_shared_keys() -> None:
     v = np.where(t < 1, np.sin(3 * t), np.where(t < 2, np.round(t * 4), np.cos(2 * t) * 4))
     for interp in ("linear", "hermite"):
         source = _clip({"x": ScalarChannel(t, v, modes)})
-        reduced, _ = reduce_clip(source, interp=interp)
+        reduced, _ = reduce_clip(source, 1e-3, interp=interp)
         _assert_bound(source, reduced, 1e-3, 0.1)
         got = reduced.channels["x"]
         assert "step" in got.modes and interp in got.modes
@@ -285,7 +285,7 @@ def test_fps_sets_the_reference_grid() -> None:
 @pytest.mark.parametrize("path", BVH_FILES + GLTF_FILES, ids=lambda p: p.name)
 def test_corpus_files_reduce_within_the_bound(path: Path) -> None:
     source = read_clip(str(path))
-    reduced, reports = reduce_clip(source)
+    reduced, reports = reduce_clip(source, 1e-3)
     _assert_bound(source, reduced, 1e-3, 0.1)
     assert sum(r.after for r in reports) <= sum(r.before for r in reports) + len(reports)
     back = loads(dump(reduced), "<reduced>")  # the written clip loads back to the same curves
@@ -298,7 +298,27 @@ def test_bvh_takes_get_far_fewer_keys() -> None:
     source = read_clip(str(CORPUS / "bvh" / "bvhpython_test_mocapbank.bvh"))
     _, reports = reduce_clip(source)
     rotations = [r for r in reports if r.rotation]
-    assert sum(r.after for r in rotations) < 0.3 * sum(r.before for r in rotations)
+    assert sum(r.after for r in rotations) < 0.5 * sum(r.before for r in rotations)
+    hips = next(r for r in reports if r.name == "Hips_translation")
+    assert hips.after < 0.3 * hips.before  # the take is in centimetres: the default bound is 1e-4 of 170 cm
+
+
+@pytest.mark.parametrize("path", sorted((CORPUS / "bvh").glob("*.bvh")), ids=lambda p: p.name)
+def test_a_reduced_take_is_a_smaller_file_than_its_import(path: Path) -> None:
+    """import | reduce turned a 354 KB import into a 530 KB "reduced" file (issue 26): Euler keys became
+    quaternions with 4-D tangents, and the absolute 1e-3 bound was nothing in centimetres. Euler-keyed
+    takes reduce to Euler keys (slerp), auto keeps whichever writes fewer numbers, the bound is relative."""
+    source = read_clip(str(path))
+    imported = dump(source)
+    reduced, reports = reduce_clip(source)
+    written = dump(reduced)
+    frames = len(source.channels[next(iter(source.channels))].key_times)
+    assert len(written) < len(imported) if frames > 2 else len(written) <= len(imported)  # 2 frames: nothing to drop
+    back = loads(written, "<reduced>")
+    for name, ch in back.channels.items():
+        if ch.kind == "rotation" and "hermite" not in ch.modes:
+            assert ch.written_angles is not None, name  # written as Euler angles, in the take's order
+    assert all(r.error <= r.bound for r in reports)
 
 
 # -- the command -----------------------------------------------------------------------------

@@ -398,8 +398,9 @@ def import_(source: str, output: str | None, animation: str | None, bvh_offsets:
 @cli.command(short_help=SHORT_HELP[4])
 @click.argument("clip", metavar="CLIP")
 @click.option("-o", "--output", metavar="OUT.yaml", help="Write the clip here (atomically) instead of standard output.")
-@click.option("--max-error", type=click.FloatRange(min=0, min_open=True), default=1e-3, show_default=True, metavar="E",
-              help="Scalars and vectors stay this close to the source (value units, per component).")  # fmt: skip
+@click.option("--max-error", type=click.FloatRange(min=0, min_open=True), default=None, metavar="E",
+              help="Scalars and vectors stay this close to the source (value units, per component; default "
+                   "1e-4 of the clip's size: its rest skeleton's extent, else the channel's range).")  # fmt: skip
 @click.option("--max-angle", type=click.FloatRange(min=0, min_open=True), default=0.1, show_default=True, metavar="DEG",
               help="Rotation channels stay this close to the source (degrees, geodesic angle).")  # fmt: skip
 @click.option("--interp", type=click.Choice(INTERPS), default="auto", show_default=True,
@@ -411,7 +412,7 @@ def import_(source: str, output: str | None, animation: str | None, bvh_offsets:
 @force_option
 @quiet_option
 @handles_errors
-def reduce(clip: str, output: str | None, max_error: float, max_angle: float, interp: str, channels: str | None,
+def reduce(clip: str, output: str | None, max_error: float | None, max_angle: float, interp: str, channels: str | None,
            fps: float | None, animation: str | None) -> None:  # fmt: skip
     """Turn dense motion (mocap, baked animation) into few editable keys, within a bound that holds.
 
@@ -425,8 +426,10 @@ def reduce(clip: str, output: str | None, max_error: float, max_angle: float, in
     The source is sampled on its frame grid (its fps, or --fps) plus every key time; at
     those times, and at 3 points between each pair, every reduced channel is within
     --max-error (rotations: --max-angle) of it. One line per channel on standard error
-    says keys before -> after and the largest error reached, with its time. The defaults
-    (1e-3, 0.1 degrees) are for editing; export bakes near-losslessly (1e-4, 0.01).
+    says keys before -> after, the largest error reached with its time, and the bound. The
+    defaults (1e-4 of the clip's size, 0.1 degrees) are for editing; export bakes
+    near-losslessly (1e-4, 0.01). auto keeps whichever writes fewer numbers: an Euler-keyed
+    take reduces to slerp keys written as Euler angles.
     linear picks the fewest keys on the frames (dynamic programming, not a greedy split);
     hermite fits cubic keys with in/out slopes (glTF CUBICSPLINE exports them exactly).
     """

@@ -61,16 +61,20 @@ class ChannelReport:
     error: float
     at: float
     rotation: bool
+    bound: float = float("nan")  # the bound it was held to, in the same units
 
     def line(self) -> str:
-        """``name: keys 1200 → 37 (hermite), max error 0.00098 at t=3.25`` (rotations: degrees)."""
+        """``name: keys 1200 → 37 (hermite), max error 0.00098 at t=3.25 (bound 0.001)`` (rotations:
+        degrees; lengths and other values in the clip's own units)."""
         err = f"{self.error:.3g}" + (" degrees" if self.rotation else "")
-        return f"{self.name}: keys {self.before} → {self.after} ({self.interp}), max error {err} at t={self.at:.6g}"
+        bound = f" (bound {self.bound:.3g})" if np.isfinite(self.bound) else ""
+        return (f"{self.name}: keys {self.before} → {self.after} ({self.interp}), max error {err} at "
+                f"t={self.at:.6g}{bound}")  # fmt: skip
 
 
 def reduce_clip(
     clip: Clip,
-    max_error: float = 1e-3,
+    max_error: float | None = None,
     max_angle: float = 0.1,
     interp: str = "auto",
     channels: Sequence[str] | None = None,
@@ -78,12 +82,13 @@ def reduce_clip(
 ) -> tuple[Clip, list[ChannelReport]]:
     """The clip with the channels ``channels`` (all by default) reduced, and one report per
     reduced channel (path channels have no keys to reduce: they are kept as they are).
-    ``max_error`` is in each channel's value units (every component),
-    ``max_angle`` in degrees (the geodesic angle), ``fps`` the reference grid's rate (default
-    the clip's). ``ValueError`` for an unknown ``interp`` or channel, or a bound that is not positive."""
+    ``max_error`` is in each channel's value units (every component; ``None``: :func:`relative_bound`,
+    1e-4 of the clip's size), ``max_angle`` in degrees (the geodesic angle), ``fps`` the reference
+    grid's rate (default the clip's). ``ValueError`` for an unknown ``interp`` or channel, or a bound
+    that is not positive."""
     if interp not in INTERPS:
         raise ValueError(f"interp must be one of {', '.join(INTERPS)}, not {interp!r}")
-    if not (max_error > 0 and max_angle > 0):
+    if not ((max_error is None or max_error > 0) and max_angle > 0):
         raise ValueError("max_error and max_angle must be positive")
     rate = clip.fps if fps is None else float(fps)
     if not rate > 0:
@@ -98,7 +103,14 @@ def reduce_clip(
         raise LimitError(f"the reference grid at {rate:g} fps over {span:g} s holds {count:,.0f} frames, more than "
                          f"the {MAX_REFERENCE_FRAMES:,} animcli reduces; give a lower --fps")  # fmt: skip
     frames = frame_times(clip.start, clip.end, rate)
-    jobs = [(name, clip.channels[name], np.deg2rad(max_angle) if clip.channels[name].kind == "rotation" else max_error)
+    for name in names:
+        values = getattr(clip.channels[name].curve, "values", None)
+        spread = None if values is None or clip.channels[name].kind == "path" else np.ptp(values, axis=0)
+        if spread is not None and not np.all(np.isfinite(spread)):
+            raise ClipError(f"{name} cannot be reduced: its samples are not finite (keys near the largest double "
+                            "overflow when interpolated)", file=clip.source, where=f"channels.{name}")  # fmt: skip
+    jobs = [(name, clip.channels[name], np.deg2rad(max_angle) if clip.channels[name].kind == "rotation" else
+             (max_error if max_error is not None else relative_bound(clip, name)))
             for name in clip.channels if name in names and clip.channels[name].kind != "path"]  # fmt: skip
     results = _run(jobs, frames, interp)
     out: dict[str, Channel] = dict(clip.channels)
@@ -110,10 +122,12 @@ def reduce_clip(
         if error > bound:  # pragma: no cover - the fitters hold the bound on this grid by construction
             raise AssertionError(f"{name}: error {error} above the bound {bound}")
         curve = _build(_keyed(ch), keys)
-        out[name] = Channel(name, ch.kind, curve, ch.dim, curve.times, list(curve.modes))
+        out[name] = Channel(name, ch.kind, curve, ch.dim, curve.times, list(curve.modes),
+                            _euler_written(ch, curve, clip.angle_scale))  # fmt: skip
         rotation = ch.kind == "rotation"
         reports.append(ChannelReport(name, len(ch.curve.times), len(curve.times), _mode_name(curve.modes),
-                                     float(np.rad2deg(error)) if rotation else error, at, rotation))  # fmt: skip
+                                     float(np.rad2deg(error)) if rotation else error, at, rotation,
+                                     float(np.rad2deg(bound)) if rotation else bound))  # fmt: skip
     reduced = Clip(out, name=clip.name, fps=clip.fps, units=clip.units, start=clip.start, end=clip.end,
                    source=clip.source, skeleton=clip.skeleton, render=dict(clip.render), up=clip.up,
                    origins=list(clip.origins))  # fmt: skip
@@ -188,6 +202,27 @@ def _one_channel(curve: ScalarChannel | RotationChannel, frames: Array, bound: f
     return keys, error, at
 
 
+RELATIVE_ERROR = 1e-4  # the default bound of a channel: this much of the clip's size
+
+
+def relative_bound(clip: Clip, name: str) -> float:
+    """The default bound of channel ``name``, in its units: ``RELATIVE_ERROR`` of the rest skeleton's
+    extent for a channel that moves a joint (a take in centimetres gets 0.017 for 170 cm), else of the
+    channel's own range (a constant channel: of its magnitude, or 1e-12)."""
+    sk = clip.skeleton
+    if sk is not None:
+        moves = {v for j in sk.joints for v in ([j.translate] if isinstance(j.translate, str) else j.translate)
+                 if isinstance(v, str)}  # fmt: skip
+        if name in moves:
+            rest = np.stack([p[0] for p in clip.joint_positions([clip.start]).values()])
+            extent = float(np.max(np.ptp(rest, axis=0))) if len(rest) > 1 else 0.0
+            if extent > 0:
+                return RELATIVE_ERROR * extent
+    values = clip.channels[name].curve.values.reshape(len(clip.channels[name].key_times), -1)  # type: ignore[union-attr]
+    spread = float(np.max(np.ptp(values, axis=0)))
+    return RELATIVE_ERROR * (spread if spread > 0 else max(float(np.max(np.abs(values))), 1e-8))
+
+
 def frame_times(start: float, end: float, rate: float) -> Array:
     """``start, start + 1/rate, ...`` up to ``end``, and ``end`` itself."""
     count = int(np.floor((end - start) * rate + 1e-9))
@@ -258,14 +293,16 @@ def _reduced(curve: ScalarChannel | RotationChannel, frames: Array, bound: float
     runs = _runs(curve, t)
     choices = ("hermite", "linear") if interp == "auto" else (interp,)
     best: _Keys | None = None
-    for method in choices:  # auto: linear is searched only while it can still need no more keys
+    per_key = 1 + (3 if written_as_euler(curve) else v.shape[1])  # the numbers a linear key writes
+    for method in choices:  # auto: linear is searched only while it can still write no more numbers
         parts = []
         for lo, hi, step in runs:
             sl = slice(lo, hi + 1)
             if step:
                 parts.append(_step_keys(curve, t[lo], t[hi]))
             elif method == "linear":
-                beat = None if best is None else len(best.times) - sum(len(p.times) - 1 for p in parts)
+                allowed = None if best is None else written_numbers(best, curve) // per_key
+                beat = None if allowed is None else allowed - sum(len(p.times) - 1 for p in parts)
                 got = _linear_keys(t[sl], v[sl], keyable[sl], bound, rotation, beat)
                 if got is None:
                     break
@@ -275,10 +312,49 @@ def _reduced(curve: ScalarChannel | RotationChannel, frames: Array, bound: float
                 parts.append(_cubic_keys(t[sl], v[sl], keyable[sl], bound, rotation, curve.times if sparse else None))
         else:
             keys = _joined(parts)
-            if best is None or len(keys.times) <= len(best.times):  # linear on a tie
+            if best is None or written_numbers(keys, curve) <= written_numbers(best, curve):  # linear on a tie
                 best = keys
     assert best is not None
     return best, t, v
+
+
+def written_as_euler(curve: ScalarChannel | RotationChannel) -> bool:
+    """Whether a rotation channel's keys were all written as Euler angles in its order (a BVH take's
+    are): its reduced slerp keys are written so too, three numbers a key."""
+    if not isinstance(curve, RotationChannel):
+        return False
+    angles = curve.euler_keys
+    return angles is not None and bool(np.all(np.isfinite(angles)))
+
+
+def written_numbers(keys: _Keys, curve: ScalarChannel | RotationChannel) -> int:
+    """How many numbers the keys write: a time and a value a key (Euler keys: three angles), and each
+    hermite tangent ("auto" keeps whichever reduction writes fewer, so the file shrinks)."""
+    width = 3 if written_as_euler(curve) and "hermite" not in keys.modes[:-1] else keys.values.shape[1]
+    tangents = sum(np.size(o[side]) for o in keys.options for side in ("in", "out") if side in o)
+    return len(keys.times) * (1 + width) + int(tangents)
+
+
+def _euler_written(source: Channel, curve: Any, angle_scale: float) -> Array | None:
+    """Reduced keys of an Euler-keyed rotation channel as Euler angles ``(K, 3)`` in its order and the
+    clip's units (continuous from key to key), when every segment is on the arc between its keys
+    (slerp, step: any form of key gives the same motion); else ``None`` (quaternions are written)."""
+    from ..curves.rotation_modes import ROTATION_MODE_TABLE
+    from ..output.angle_columns import continuous_triples
+
+    if not isinstance(curve, RotationChannel) or not written_as_euler(source.curve):  # type: ignore[arg-type]
+        return None
+    if not all(ROTATION_MODE_TABLE[m].on_arc for m in set(curve.modes[:-1] or curve.modes)):
+        return None
+    proper = curve.order[0].lower() == curve.order[2].lower()
+    angles = continuous_triples(rot.euler_from_quat(curve.quats, curve.order), proper) / angle_scale
+    written = source.written_angles
+    if written is not None and getattr(source.curve, "order", None) == curve.order:
+        # a key kept at a source key's time keeps the file's own angles (its text, not a conversion's)
+        at = np.searchsorted(source.key_times, curve.times).clip(0, len(source.key_times) - 1)
+        same = source.key_times[at] == curve.times
+        angles[same] = written[at[same]]
+    return angles  # type: ignore[no-any-return]
 
 
 def _one_key(t: Array, v: Array, bound: float, rotation: bool) -> _Keys | None:
