@@ -96,8 +96,13 @@ class Clip:
         marks: Mapping[str, tuple[int, int]] | None = None,
         up: str = "z",
         origins: list[str] | None = None,
+        verbatim: Mapping[str, str] | None = None,
     ) -> None:
         self.origins: list[str] = [] if origins is None else origins  # where the source itself came from
+        # sections as the source file wrote them (``skeleton``, ``render``), each with a fingerprint of
+        # what it describes: written back as they were while the clip's own data still matches them
+        self._verbatim = {k: (text, self._fingerprint(k, skeleton, render or {}))
+                          for k, text in (verbatim or {}).items()}  # fmt: skip
         if up not in UP_AXES:
             raise ValueError(f"up is one of {', '.join(UP_AXES)}, not {up!r}")
         self.up = up
@@ -114,6 +119,17 @@ class Clip:
         self.rotation_info: dict[str, Any] = {} if rotation_info is None else rotation_info
         self.contents: list[str] = [] if contents is None else contents
         self.marks: Mapping[str, tuple[int, int]] = {} if marks is None else marks
+
+    @staticmethod
+    def _fingerprint(section: str, skeleton: Skeleton | None, render: Mapping[str, Any]) -> str:
+        return repr(skeleton) if section == "skeleton" else repr(sorted(render.items(), key=lambda kv: kv[0]))
+
+    @property
+    def verbatim(self) -> dict[str, str]:
+        """The ``skeleton:`` and ``render:`` sections as the source file wrote them, those whose data
+        the clip still holds unchanged (a clip changed since loading is written from its data)."""
+        return {k: text for k, (text, mark) in self._verbatim.items()
+                if mark == self._fingerprint(k, self.skeleton, self.render)}  # fmt: skip
 
     def __repr__(self) -> str:
         return (f"Clip(name={self.name!r}, channels={list(self.channels)!r}, fps={self.fps}, units={self.units!r}, "

@@ -423,3 +423,17 @@ def test_helpers_reduce_a_clip_to_the_same_keys_as_this_process(monkeypatch, int
     real = clip_reducer._job
     monkeypatch.setattr(clip_reducer, "_job", failing)
     assert keys(reduce_clip(clip, interp=interp)[0]) == alone
+
+
+def test_reduce_writes_the_skeleton_and_render_as_they_were_given() -> None:
+    """reduce rewrote the skeleton with every default filled in (scale on a 2D joint, colours, draw
+    lists): a reduced clip now diffs cleanly against its source there (issue 26)."""
+    text = (ROOT / "examples" / "arm.yaml").read_text()
+    reduced, _ = reduce_clip(loads(text, "arm.yaml"))
+    written = dump(reduced)
+    given = text[text.index("skeleton:") :].rstrip()
+    assert written.rstrip().endswith(given)
+    again = loads(written, "again.yaml")
+    assert [j.name for j in again.skeleton.joints] == ["body", "head", "uarm", "larm"]  # type: ignore[union-attr]
+    imported = dump(read_clip(str(CORPUS / "bvh" / "bvhio_example.bvh")))
+    assert "scale:" not in imported and "color:" not in imported  # the defaults, not filled in

@@ -68,10 +68,14 @@ def dump(clip: Clip) -> str:
            f"end: {_num(clip.end)}", "channels:"]  # fmt: skip
     for name, ch in clip.channels.items():
         out += _channel(name, ch)
-    if clip.skeleton is not None:
-        out += _skeleton(clip.skeleton, clip.source)
+    if clip.skeleton is not None:  # as the source wrote it, where it did (its comments too)
+        out += (
+            clip.verbatim["skeleton"].split("\n")
+            if "skeleton" in clip.verbatim
+            else _skeleton(clip.skeleton, clip.source)
+        )
     if clip.render:
-        out += _render(clip.render)
+        out += clip.verbatim["render"].split("\n") if "render" in clip.verbatim else _render(clip.render)
     return "\n".join(out) + "\n"
 
 
@@ -154,6 +158,7 @@ def _value(value: Any) -> str:
     return _num(float(arr)) if arr.ndim == 0 else _list(arr)
 
 
+DEFAULT_COLOR = "#3366cc"  # a joint's colour when none is given (written only when it differs)
 MAX_NESTED_JOINTS = 480  # a joint nests two levels deeper than its parent; libyaml reads 1,000 levels
 
 
@@ -199,7 +204,8 @@ def _joint(j: Joint, dim: int) -> list[str]:
         lines.append(f"rotate: {{axis: {_bound(r.values)}, angle: {_bound([r.angle])[1:-1]}}}")
     elif r.kind == "angle":
         lines.append(f"rotate: {_bound([r.angle])[1:-1]}")
-    lines.append(f"scale: {_bound(j.scale)}")
+    if isinstance(j.scale, str) or any(isinstance(v, str) or v != 1.0 for v in j.scale):  # no filled-in default
+        lines.append(f"scale: {_bound(j.scale[:dim] if not isinstance(j.scale, str) and dim == 2 else j.scale)}")
     shapes = []
     for s in j.shapes:
         fill = f', fill: "{s.fill}"' if s.fill else ""
@@ -214,7 +220,8 @@ def _joint(j: Joint, dim: int) -> list[str]:
             shapes.append(f"{{polyline: {_list(s.points[:, :dim])}{fill}}}")
     if shapes:
         lines.append("draw: [" + ", ".join(shapes) + "]")
-    lines.append(f'color: "{j.color}"')
+    if j.color != DEFAULT_COLOR:
+        lines.append(f'color: "{j.color}"')
     if j.label:
         lines.append(f"label: {_name(j.label)}")
     return lines

@@ -69,6 +69,47 @@ def written_from(text: str) -> list[str]:
     return [part for part in line.split(CAME_FROM) if part]
 
 
+def _verbatim(text: str, root: yaml.Node, top: Mapping[str, yaml.Node], joints: list[str],
+              render: Mapping[str, Any]) -> dict[str, str]:  # fmt: skip
+    """The ``skeleton:`` and ``render:`` sections' own text, where it reads back to what was loaded
+    (the same joints in order, the same render keys; a YAML clip's sections, not JSON's), so
+    ``reduce`` and ``import`` write them as they were given."""
+    out: dict[str, str] = {}
+    if _looks_like_json(text) or not isinstance(root, yaml.MappingNode):
+        return out
+    for section in ("skeleton", "render"):
+        if section not in top:
+            continue
+        key = N.key_node(root, section)
+        start, end = key.start_mark.index, top[section].end_mark.index
+        chunk = text[start:end].rstrip()
+        if key.start_mark.column != 0 or not chunk.startswith(f"{section}:"):
+            continue
+        try:
+            parsed = yaml.safe_load(chunk)
+        except yaml.YAMLError:
+            continue
+        if not isinstance(parsed, dict) or list(parsed) != [section] or not isinstance(parsed[section], dict):
+            continue
+        if (section == "skeleton" and _joint_names(parsed[section]) == joints) or \
+                (section == "render" and sorted(parsed[section]) == sorted(render)):  # fmt: skip
+            out[section] = chunk  # the clip keeps it with a fingerprint of what it describes (Clip.verbatim)
+    return out
+
+
+def _joint_names(joints: Mapping[str, Any]) -> list[str]:
+    """The joint names of a parsed ``skeleton:`` mapping, parents before children (as the loader orders them)."""
+    out: list[str] = []
+    stack = list(reversed(list(joints.items())))
+    while stack:
+        name, body = stack.pop()
+        out.append(str(name))
+        children = body.get("children") if isinstance(body, dict) else None
+        if isinstance(children, dict):
+            stack.extend(reversed(list(children.items())))
+    return out
+
+
 def _loads(raw: str | bytes, source: str) -> Clip:
     text = _decode(raw, source)
     if "\x00" in text:
@@ -149,6 +190,7 @@ def _loads(raw: str | bytes, source: str) -> Clip:
         marks=marks,
         up=up,
         origins=written_from(text),
+        verbatim=_verbatim(text, root, top, [j.name for j in skeleton.joints] if skeleton else [], render),
     )
     return clip
 

@@ -130,7 +130,7 @@ def reduce_clip(
                                      float(np.rad2deg(bound)) if rotation else bound))  # fmt: skip
     reduced = Clip(out, name=clip.name, fps=clip.fps, units=clip.units, start=clip.start, end=clip.end,
                    source=clip.source, skeleton=clip.skeleton, render=dict(clip.render), up=clip.up,
-                   origins=list(clip.origins))  # fmt: skip
+                   origins=list(clip.origins), verbatim=clip.verbatim)  # fmt: skip
     return reduced, reports
 
 
