@@ -319,16 +319,24 @@ def test_import_writes_a_clip_that_loads_back_to_the_same_samples(model: str, tm
         assert result.exit_code == 0, result.output
         original, back = read_clip(str(path), animation=str(a)), read_clip(str(out))
         assert list(back.channels) == list(original.channels)
-        assert (back.start, back.end, back.fps) == (original.start, original.end, original.fps)
+        # the file's float32 numbers are written as their float32 text (issue 26): read back as
+        # float32 they are the file's own; as doubles within a float32 step
+        f32 = np.float32
+        assert (f32(back.start), f32(back.end), back.fps) == (f32(original.start), f32(original.end), original.fps)
+        for name, ch in original.channels.items():
+            got = back.channels[name]
+            assert got.modes == ch.modes
+            assert np.array_equal(got.key_times.astype(f32), ch.key_times.astype(f32)), name
+            keys = ch.curve.written if ch.kind == "rotation" else ch.curve.values  # type: ignore[union-attr]
+            again = got.curve.written if ch.kind == "rotation" else got.curve.values  # type: ignore[union-attr]
+            assert np.array_equal(again.astype(f32), keys.astype(f32)), name
         x = np.linspace(-0.3, original.end + 0.3, 257)
+        keyed = np.concatenate([c.key_times for c in original.channels.values()])
+        x = x[np.min(np.abs(x[:, None] - keyed[None]), axis=1) > 1e-4]  # not where a step jumps
         for name, ch in original.channels.items():
             ours, theirs = ch.curve.sample(x), back.channels[name].curve.sample(x)
-            assert back.channels[name].modes == ch.modes
-            np.testing.assert_allclose(theirs, ours, rtol=0, atol=1e-14, err_msg=f"{model} {a} {name}")
-        frames = len(x)
-        pose = [p.origin() for p in original.skeleton.poses(original.sample(x), frames, np.pi / 180)]  # type: ignore[union-attr]
-        again = [p.origin() for p in back.skeleton.poses(back.sample(x), frames, np.pi / 180)]  # type: ignore[union-attr]
-        np.testing.assert_allclose(np.array(again), np.array(pose), rtol=0, atol=1e-12)
+            scale = max(float(np.max(np.abs(ours))), 1.0)
+            np.testing.assert_allclose(theirs, ours, rtol=0, atol=1e-5 * scale, err_msg=f"{model} {a} {name}")
 
 
 def test_channels_that_target_no_node_are_skipped_with_one_warning() -> None:
@@ -368,3 +376,28 @@ def test_a_matrix_node_is_decomposed_and_a_sheared_one_refused() -> None:
     nodes[1]["matrix"] = sheared.T.reshape(-1).tolist()
     with pytest.raises(ClipError, match=r"nodes\[1\].matrix: node 'child' has a matrix with shear"):
         _load(doc)
+
+
+def test_import_then_export_keeps_the_file_s_numbers(tmp_path: Path) -> None:
+    """A y-up glTF imported and exported again holds its own float32 keys (issue 26): the import
+    writes them as their float32 text and the export neither widens nor turns them."""
+    from click.testing import CliRunner
+
+    from animcli.cli.main import cli
+
+    path = _main_file("BoxAnimated")
+    runner = CliRunner()
+    assert runner.invoke(cli, ["import", str(path), "-o", str(tmp_path / "box.yaml")]).exit_code == 0
+    assert "1.0000001192092896" not in (tmp_path / "box.yaml").read_text()
+    result = runner.invoke(cli, ["export", str(tmp_path / "box.yaml"), "-o", str(tmp_path / "box.glb")])
+    assert result.exit_code == 0, result.output
+    original, again = read_clip(str(path)), read_clip(str(tmp_path / "box.glb"))
+    for name, ch in original.channels.items():
+        got = again.channels[name]
+        assert np.array_equal(got.key_times, ch.key_times), name  # float32 in, float32 out: bit for bit
+        keys = ch.curve.written if ch.kind == "rotation" else ch.curve.values  # type: ignore[union-attr]
+        back = got.curve.written if ch.kind == "rotation" else got.curve.values  # type: ignore[union-attr]
+        if ch.kind == "rotation":  # the same quaternions, or their negatives (export writes the short way)
+            assert all(np.array_equal(b, k) or np.array_equal(b, -k) for b, k in zip(back, keys, strict=True)), name
+        else:
+            assert np.array_equal(back, keys), name

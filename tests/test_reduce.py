@@ -291,7 +291,8 @@ def test_corpus_files_reduce_within_the_bound(path: Path) -> None:
     back = loads(dump(reduced), "<reduced>")  # the written clip loads back to the same curves
     x = np.linspace(source.start, source.end, 301)
     for name, ch in reduced.channels.items():
-        np.testing.assert_allclose(back.channels[name].curve.sample(x), ch.curve.sample(x), atol=1e-9)
+        # (a float32 file's kept keys are written as their float32 text: within a float32 step)
+        np.testing.assert_allclose(back.channels[name].curve.sample(x), ch.curve.sample(x), atol=1e-5)
 
 
 def test_bvh_takes_get_far_fewer_keys() -> None:

@@ -61,10 +61,11 @@ def test_a_gltf_animation_name_with_a_newline_injects_nothing() -> None:
     text = dump(clip)
     assert "\nfps: 1000" not in text and "\nend: 5" not in text
     back = loads(text, "again.yaml")
-    assert back.name == "walk\nfps: 1000\nend: 99" and back.fps == clip.fps and back.end == clip.end
+    assert back.name == "walk\nfps: 1000\nend: 99" and back.fps == clip.fps
+    assert np.float32(back.end) == np.float32(clip.end)  # the file's float32, as its float32 text
     t = np.linspace(0, clip.end, 9)
     for name, values in clip.sample(t).items():
-        assert np.allclose(values, back.sample(t)[name])
+        assert np.allclose(values, back.sample(t)[name], atol=1e-5)
 
 
 def test_a_piped_clip_names_the_file_it_came_from(tmp_path: Path) -> None:

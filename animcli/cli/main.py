@@ -377,9 +377,9 @@ def import_(source: str, output: str | None, animation: str | None, bvh_offsets:
       animcli import take.bvh -o take.yaml
       animcli import take.bvh --interp euler -o take.yaml   # the file's own angles at every frame
 
-    Keys go in the columnar form (one list per field), every number in its shortest exact
-    text, so the clip loads back to the same samples; the file's node hierarchy becomes the
-    skeleton.
+    Keys go in the columnar form (one list per field), every number in its shortest text
+    (a glTF file's float32 numbers as float32 text), so the clip loads back to the file's
+    numbers; the file's node hierarchy becomes the skeleton.
     """
     from ..formats import read_clip as read_any
     from ..formats.yaml_clip import dump

@@ -1,7 +1,8 @@
 """A clip written back as an editable YAML clip (what ``animcli import`` writes).
 
 Keys are written in the columnar form (one list per field, which loads at array speed), every
-number as its shortest round-trip text, so the file loads back to the same curves: rotation keys
+number as its shortest round-trip text (a float32-exact number, a glTF file's, as its float32
+text), so the file loads back to the same curves (float32 ones within a float32 step): rotation keys
 as quaternions w, x, y, z with their own signs, per-key tangents of ``hermite`` segments as
 ``in``/``out`` lists, the skeleton with each joint's bound channels or constant values.
 """
@@ -14,6 +15,7 @@ from typing import Any
 
 import numpy as np
 import yaml
+from numpy.typing import NDArray
 
 from ..clip import Channel, Clip
 from ..curves.keyframe_curve import distinct
@@ -27,12 +29,26 @@ def _num(x: float) -> str:
     return repr(float(x))
 
 
+def number_texts(values: Any) -> NDArray[np.str_]:
+    """Each number's text: the shortest that reads back to the same double, except that a value a
+    float32 holds exactly (a glTF file's) is written as its shortest float32 text (``1.0000001``,
+    not ``1.0000001192092896``): read back, it is the same float32 (to one float32 step as a double)."""
+    arr = np.asarray(values, dtype=np.float64) + 0.0  # no negative zero
+    with np.errstate(over="ignore", invalid="ignore"):
+        narrow = arr.astype(np.float32)
+    exact = narrow.astype(np.float64) == arr
+    return np.where(exact, narrow.astype(str), arr.astype(str))  # type: ignore[no-any-return]
+
+
 def _list(values: Any) -> str:
-    """A flow list of numbers (nested for rows) in shortest round-trip text."""
-    arr = np.asarray(values, dtype=np.float64)
-    if arr.ndim == 1:
-        return "[" + ", ".join(map(repr, arr.tolist())) + "]"
-    return "[" + ", ".join(_list(row) for row in arr) + "]"
+    """A flow list of numbers (nested for rows) in the text of :func:`number_texts`."""
+    return _bracketed(number_texts(values))
+
+
+def _bracketed(texts: NDArray[np.str_]) -> str:
+    if texts.ndim == 1:
+        return "[" + ", ".join(texts.tolist()) + "]"
+    return "[" + ", ".join(_bracketed(row) for row in texts) + "]"
 
 
 PLAIN = re.compile(r"[A-Za-z_][A-Za-z0-9_-]*\Z")
