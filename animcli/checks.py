@@ -86,7 +86,7 @@ def _singular(order: str) -> np.ndarray:
 
 
 def _near_lock_all(clip: Clip) -> dict[str, np.ndarray]:
-    """:func:`_near_lock` of every Euler-keyed rotation channel, computed per group of channels
+    """:func:`_near_lock_keys` of every Euler-keyed rotation channel, computed per group of channels
     with the same key times, order and modes on their stacked keys ``(J, K, 4)``."""
     groups: dict[tuple[int, str, int], list[str]] = {}
     for name, ch in clip.channels.items():

@@ -19,6 +19,9 @@ if TYPE_CHECKING:
 
 Array = NDArray[np.float64]
 UP_AXES = ("z", "y")  # the world axis that points up: animcli's own clips z, glTF and BVH y
+Z_UP_TO_Y_UP = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])  # -90° about x: z up -> y up
+Z_UP_TO_Y_UP_Q = np.array([np.sqrt(0.5), -np.sqrt(0.5), 0.0, 0.0])  # the same turn, w, x, y, z
+Y_UP_TO_Z_UP = Z_UP_TO_Y_UP.T  # +90° about x: how render stands a y-up figure in its z-up frame
 PATH_PARTS = ("orientation", "heading")  # what a skeleton may take from a path besides its position
 FK_BLOCK = 4096  # samples per block of joint_positions (the chains being composed are held for one block)
 NAME_RE = re.compile(r"[A-Za-z_][A-Za-z0-9_-]*\Z")  # channel and joint names: safe as column names

@@ -204,19 +204,11 @@ def test_a_folder_on_a_read_only_filesystem_is_one_line(tmp_path: Path) -> None:
         subprocess.run(["umount", "-l", str(ro)], capture_output=True)
 
 
-def _nested_bvh(depth: int) -> str:
-    lines = ["HIERARCHY", "ROOT Hips", "{", "OFFSET 0 0 0", "CHANNELS 6 Xposition Yposition Zposition Zrotation "
-             "Xrotation Yrotation"]  # fmt: skip
-    for i in range(depth):
-        lines += [f"JOINT j{i}", "{", "OFFSET 0 1 0", "CHANNELS 3 Zrotation Xrotation Yrotation"]
-    lines += ["End Site", "{", "OFFSET 0 1 0", "}", *["}"] * (depth + 1), "MOTION", "Frames: 2", "Frame Time: 0.1"]
-    row = " ".join(["0"] * (6 + 3 * depth))
-    return "\n".join([*lines, row, row.replace("0", "1")]) + "\n"
-
-
 def test_a_chain_of_ten_thousand_joints_exports_and_says_why_yaml_cannot_hold_it(tmp_path: Path) -> None:
+    from benchmarks.hostile_checks import bvh_nested
+
     path = tmp_path / "deep.bvh"
-    path.write_text(_nested_bvh(10_000))
+    path.write_text(bvh_nested(10_000))
     done = _run(["export", str(path), "-o", str(tmp_path / "again.bvh"), "-q"], capture_output=True)
     assert done.returncode == 0, done.stderr[-500:]  # written depth first without recursion
     again = _run(["interpolate", str(tmp_path / "again.bvh"), "--samples", "2", "--channels", "j9999_rotation"],

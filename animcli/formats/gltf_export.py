@@ -24,7 +24,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .. import rotations as rot
-from ..clip import Clip
+from ..clip import Z_UP_TO_Y_UP, Z_UP_TO_Y_UP_Q, Clip
 from ..curves.rotation import RotationChannel
 from ..curves.scalar import ScalarChannel
 from ..curves.scalar_modes import SCALAR_MODE_TABLE
@@ -50,10 +50,6 @@ class Track:
     values: Array
     tangents: tuple[Array, Array] | None
     report: str
-
-
-Z_UP_TO_Y_UP = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])  # -90° about x: z up -> y up
-Z_UP_TO_Y_UP_Q = np.array([np.sqrt(0.5), -np.sqrt(0.5), 0.0, 0.0])  # the same turn, w, x, y, z
 
 
 def needs_y_up(clip: Clip, up: str) -> bool:

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import NDArray
 
-from ..clip import Clip
+from ..clip import Y_UP_TO_Z_UP, Clip
 from ..errors import ClipError
 from ..skeleton import Joint, Pose, Rotate, Shape, Skeleton, shows_its_turn, turns
 
@@ -82,9 +82,6 @@ def orientation_skeleton(clip: Clip) -> Skeleton:
         joints.append(Joint(name, -1, translate=[2.6 * k, 0.0, 0.0], rotate=Rotate("channel", channel=name),
                             shapes=[box], color="#555555", label=name))  # fmt: skip
     return Skeleton(joints, 3)
-
-
-Y_UP_TO_Z_UP = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])  # +90° about x: y up -> z up
 
 
 AXIS_COLORS = ("#d62728", "#2ca02c", "#1f77b4")  # a joint's x, y, z axes: red, green, blue
